@@ -50,46 +50,63 @@ impl BlockCyclic {
 
     /// Factorises the matrix; `None` if a pivot block is singular (the matrix is not definite).
     pub fn factor(&self) -> Option<CyclicFactor> {
-        let n = self.len();
-        if n < 3 {
-            return None;
-        }
-        let m = n - 1;
-        let mut minv = vec![M2::zeros(); m];
-        let mut c = vec![M2::zeros(); m];
-        for i in 0..m {
-            let mut piv = self.diag[i];
-            if i > 0 {
-                piv -= self.upper[i - 1].transpose() * c[i - 1];
-            }
-            let inv = invert(&piv)?;
-            minv[i] = inv;
-            if i + 1 < m {
-                c[i] = inv * self.upper[i];
-            }
-        }
-        // Q = T⁻¹ E, where E couples rows 0 and m-1 of T to the last unknown.
-        let mut e = vec![M2::zeros(); m];
-        e[0] += self.upper[n - 1].transpose();
-        e[m - 1] += self.upper[n - 2];
-        let mut q = vec![M2::zeros(); m];
-        for i in 0..m {
-            let mut r = e[i];
-            if i > 0 {
-                r -= self.upper[i - 1].transpose() * q[i - 1];
-            }
-            q[i] = minv[i] * r;
-        }
-        for i in (0..m.saturating_sub(1)).rev() {
-            let next = q[i + 1];
-            q[i] -= c[i] * next;
-        }
-        let l_last = self.upper[n - 2].transpose();
-        let u_last = self.upper[n - 1];
-        let s = self.diag[n - 1] - l_last * q[m - 1] - u_last * q[0];
-        let sinv = invert(&s)?;
-        Some(CyclicFactor { minv, c, q, sinv, upper: self.upper.clone() })
+        let mut f = CyclicFactor::default();
+        factor_into(&self.diag, &self.upper, &mut f).then_some(f)
     }
+}
+
+/// Factorises the cyclic matrix given by `diag` and `upper` into `out`, reusing its storage;
+/// `false` if a pivot block is singular.
+fn factor_into(diag: &[M2], upper: &[M2], out: &mut CyclicFactor) -> bool {
+    let n = diag.len();
+    if n < 3 {
+        return false;
+    }
+    let m = n - 1;
+    let CyclicFactor { minv, c, q, sinv, upper: up } = out;
+    minv.clear();
+    minv.resize(m, M2::zeros());
+    c.clear();
+    c.resize(m, M2::zeros());
+    for i in 0..m {
+        let mut piv = diag[i];
+        if i > 0 {
+            piv -= upper[i - 1].transpose() * c[i - 1];
+        }
+        let Some(inv) = invert(&piv) else {
+            return false;
+        };
+        minv[i] = inv;
+        if i + 1 < m {
+            c[i] = inv * upper[i];
+        }
+    }
+    // Q = T⁻¹ E, where E couples rows 0 and m-1 of T to the last unknown (E is kept in `q`).
+    q.clear();
+    q.resize(m, M2::zeros());
+    q[0] += upper[n - 1].transpose();
+    q[m - 1] += upper[n - 2];
+    for i in 0..m {
+        let mut r = q[i];
+        if i > 0 {
+            r -= upper[i - 1].transpose() * q[i - 1];
+        }
+        q[i] = minv[i] * r;
+    }
+    for i in (0..m.saturating_sub(1)).rev() {
+        let next = q[i + 1];
+        q[i] -= c[i] * next;
+    }
+    let l_last = upper[n - 2].transpose();
+    let u_last = upper[n - 1];
+    let s = diag[n - 1] - l_last * q[m - 1] - u_last * q[0];
+    let Some(si) = invert(&s) else {
+        return false;
+    };
+    *sinv = si;
+    up.clear();
+    up.extend_from_slice(upper);
+    true
 }
 
 fn invert(m: &M2) -> Option<M2> {
@@ -103,7 +120,7 @@ fn invert(m: &M2) -> Option<M2> {
 }
 
 /// A factorised [`BlockCyclic`]; each solve costs O(n).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct CyclicFactor {
     minv: Vec<M2>,
     c: Vec<M2>,
@@ -145,10 +162,24 @@ impl CyclicFactor {
 /// unbalanced force. Outside them the matrix is block-diagonal and the right-hand side is within
 /// tolerance, so those nodes stay put. A dent in one corner then costs a solve over the few nodes
 /// it drags, not over the whole contour.
-#[derive(Clone, Debug)]
+///
+/// The force solve refactorises it at every Newton iteration, so it keeps its storage between
+/// factorisations ([`Windowed::refactor`]) instead of allocating per chain.
+#[derive(Clone, Debug, Default)]
 pub struct Windowed {
     n: usize,
-    chains: Vec<(Vec<usize>, ChainFactor)>,
+    /// Active chains: first node and length (nodes `start, start+1, ...` modulo `n`).
+    chains: Vec<(usize, usize, ChainFactor)>,
+    /// Index into `chains` of the chain holding each node, `usize::MAX` outside them.
+    chain_of: Vec<usize>,
+    /// Nodes on the active chains, ascending.
+    covered: Vec<usize>,
+    /// Factorisations of long chains from earlier calls, kept for their storage.
+    pool: Vec<CyclicFactor>,
+    coupled: Vec<bool>,
+    sub_diag: Vec<M2>,
+    sub_upper: Vec<M2>,
+    sub_rhs: Vec<V>,
 }
 
 #[derive(Clone, Debug)]
@@ -161,84 +192,159 @@ enum ChainFactor {
 impl BlockCyclic {
     /// Factorises the chains holding a `seed` node; `None` if one of them is singular.
     pub fn factor_active(&self, seed: &[bool]) -> Option<Windowed> {
-        let n = self.len();
-        let coupled: Vec<bool> = self.upper.iter().map(|u| *u != M2::zeros()).collect();
-        let mut chains = Vec::new();
-        if coupled.iter().all(|c| *c) {
-            if seed.iter().any(|s| *s) {
-                chains.push(((0..n).collect(), ChainFactor::Many(self.factor()?)));
-            }
-            return Some(Windowed { n, chains });
-        }
-        // Start each chain just after an uncoupled edge.
-        let start = coupled.iter().position(|c| !c).map_or(0, |k| (k + 1) % n);
-        let mut k = 0;
-        while k < n {
-            let mut nodes = vec![(start + k) % n];
-            while k + 1 < n && coupled[(start + k) % n] {
-                k += 1;
-                nodes.push((start + k) % n);
-            }
-            k += 1;
-            if nodes.iter().any(|&i| seed[i]) {
-                let f = match nodes.len() {
-                    1 => ChainFactor::One(self.diag[nodes[0]].try_inverse()?),
-                    2 => {
-                        let (a, b) = (nodes[0], nodes[1]);
-                        let u = self.upper[a];
-                        let mut m = nalgebra::Matrix4::zeros();
-                        m.fixed_view_mut::<2, 2>(0, 0).copy_from(&self.diag[a]);
-                        m.fixed_view_mut::<2, 2>(2, 2).copy_from(&self.diag[b]);
-                        m.fixed_view_mut::<2, 2>(0, 2).copy_from(&u);
-                        m.fixed_view_mut::<2, 2>(2, 0).copy_from(&u.transpose());
-                        ChainFactor::Two(m.try_inverse()?)
-                    }
-                    len => {
-                        let mut sub = BlockCyclic::zeros(len);
-                        for (p, &i) in nodes.iter().enumerate() {
-                            sub.diag[p] = self.diag[i];
-                            if p + 1 < len {
-                                sub.upper[p] = self.upper[i];
-                            }
-                        }
-                        ChainFactor::Many(sub.factor()?)
-                    }
-                };
-                chains.push((nodes, f));
-            }
-        }
-        Some(Windowed { n, chains })
+        let mut w = Windowed::default();
+        w.refactor(self, seed).then_some(w)
     }
 }
 
 impl Windowed {
+    /// Factorises the chains of `h` holding a `seed` node, reusing this value's storage; `false`
+    /// if one of them is singular.
+    pub fn refactor(&mut self, h: &BlockCyclic, seed: &[bool]) -> bool {
+        let n = h.len();
+        self.n = n;
+        for (_, _, f) in self.chains.drain(..) {
+            if let ChainFactor::Many(fac) = f {
+                self.pool.push(fac);
+            }
+        }
+        self.chain_of.clear();
+        self.chain_of.resize(n, usize::MAX);
+        self.covered.clear();
+        self.coupled.clear();
+        self.coupled.extend(h.upper.iter().map(|u| *u != M2::zeros()));
+        if self.coupled.iter().all(|c| *c) {
+            if seed.iter().any(|s| *s) {
+                let mut fac = self.pool.pop().unwrap_or_default();
+                if !factor_into(&h.diag, &h.upper, &mut fac) {
+                    self.pool.push(fac);
+                    return false;
+                }
+                self.chains.push((0, n, ChainFactor::Many(fac)));
+            }
+        } else {
+            // Start each chain just after an uncoupled edge.
+            let start = self.coupled.iter().position(|c| !c).map_or(0, |k| (k + 1) % n);
+            let mut k = 0;
+            while k < n {
+                let first = (start + k) % n;
+                let mut len = 1;
+                while k + 1 < n && self.coupled[(start + k) % n] {
+                    k += 1;
+                    len += 1;
+                }
+                k += 1;
+                if (0..len).any(|p| seed[(first + p) % n]) {
+                    let Some(f) = self.chain_factor(h, first, len) else {
+                        return false;
+                    };
+                    self.chains.push((first, len, f));
+                }
+            }
+        }
+        for (c, &(first, len, _)) in self.chains.iter().enumerate() {
+            for p in 0..len {
+                self.chain_of[(first + p) % n] = c;
+            }
+        }
+        self.covered.extend((0..n).filter(|&i| self.chain_of[i] != usize::MAX));
+        true
+    }
+
+    fn chain_factor(&mut self, h: &BlockCyclic, first: usize, len: usize) -> Option<ChainFactor> {
+        let n = self.n;
+        Some(match len {
+            1 => ChainFactor::One(h.diag[first].try_inverse()?),
+            2 => {
+                let (a, b) = (first, (first + 1) % n);
+                let u = h.upper[a];
+                let mut m = nalgebra::Matrix4::zeros();
+                m.fixed_view_mut::<2, 2>(0, 0).copy_from(&h.diag[a]);
+                m.fixed_view_mut::<2, 2>(2, 2).copy_from(&h.diag[b]);
+                m.fixed_view_mut::<2, 2>(0, 2).copy_from(&u);
+                m.fixed_view_mut::<2, 2>(2, 0).copy_from(&u.transpose());
+                ChainFactor::Two(m.try_inverse()?)
+            }
+            len => {
+                self.sub_diag.clear();
+                self.sub_upper.clear();
+                for p in 0..len {
+                    let i = (first + p) % n;
+                    self.sub_diag.push(h.diag[i]);
+                    self.sub_upper.push(if p + 1 < len { h.upper[i] } else { M2::zeros() });
+                }
+                let mut fac = self.pool.pop().unwrap_or_default();
+                if !factor_into(&self.sub_diag, &self.sub_upper, &mut fac) {
+                    self.pool.push(fac);
+                    return None;
+                }
+                ChainFactor::Many(fac)
+            }
+        })
+    }
+
     /// Solves on the active chains; every other entry of the result is zero.
     pub fn solve(&self, rhs: &[V]) -> Vec<V> {
         let mut out = vec![V::zeros(); self.n];
-        for (nodes, f) in &self.chains {
-            match f {
-                ChainFactor::One(inv) => out[nodes[0]] = inv * rhs[nodes[0]],
-                ChainFactor::Two(inv) => {
-                    let (a, b) = (nodes[0], nodes[1]);
-                    let x = inv * nalgebra::Vector4::new(rhs[a].x, rhs[a].y, rhs[b].x, rhs[b].y);
-                    out[a] = V::new(x[0], x[1]);
-                    out[b] = V::new(x[2], x[3]);
-                }
-                ChainFactor::Many(fac) => {
-                    let mut sub: Vec<V> = nodes.iter().map(|&i| rhs[i]).collect();
-                    fac.solve_in_place(&mut sub);
-                    for (&i, x) in nodes.iter().zip(sub) {
-                        out[i] = x;
-                    }
-                }
-            }
+        let mut scratch = Vec::new();
+        for c in 0..self.chains.len() {
+            self.solve_chain(c, rhs, &mut out, &mut scratch);
         }
         out
     }
 
+    /// Like [`Windowed::solve`], into `out` (which must be zero off the active chains).
+    pub fn solve_into(&mut self, rhs: &[V], out: &mut [V]) {
+        let mut scratch = std::mem::take(&mut self.sub_rhs);
+        for c in 0..self.chains.len() {
+            self.solve_chain(c, rhs, out, &mut scratch);
+        }
+        self.sub_rhs = scratch;
+    }
+
+    /// Solves only on the chains that hold one of `nodes`, into `out` (which must be zero off
+    /// those chains): for a right-hand side that vanishes elsewhere, the other chains' part of
+    /// the solution is zero.
+    pub fn solve_touching(&mut self, nodes: impl Iterator<Item = usize> + Clone, rhs: &[V], out: &mut [V]) {
+        let mut scratch = std::mem::take(&mut self.sub_rhs);
+        for c in 0..self.chains.len() {
+            if nodes.clone().any(|i| self.chain_of[i] == c) {
+                self.solve_chain(c, rhs, out, &mut scratch);
+            }
+        }
+        self.sub_rhs = scratch;
+    }
+
+    fn solve_chain(&self, c: usize, rhs: &[V], out: &mut [V], scratch: &mut Vec<V>) {
+        let n = self.n;
+        let (first, len, f) = &self.chains[c];
+        match f {
+            ChainFactor::One(inv) => out[*first] = inv * rhs[*first],
+            ChainFactor::Two(inv) => {
+                let (a, b) = (*first, (*first + 1) % n);
+                let x = inv * nalgebra::Vector4::new(rhs[a].x, rhs[a].y, rhs[b].x, rhs[b].y);
+                out[a] = V::new(x[0], x[1]);
+                out[b] = V::new(x[2], x[3]);
+            }
+            ChainFactor::Many(fac) => {
+                scratch.clear();
+                scratch.extend((0..*len).map(|p| rhs[(first + p) % n]));
+                fac.solve_in_place(scratch);
+                for (p, x) in scratch.iter().enumerate() {
+                    out[(first + p) % n] = *x;
+                }
+            }
+        }
+    }
+
     /// Whether node `i` lies on an active chain.
     pub fn covers(&self, i: usize) -> bool {
-        self.chains.iter().any(|(nodes, _)| nodes.contains(&i))
+        self.chain_of.get(i).is_some_and(|c| *c != usize::MAX)
+    }
+
+    /// The nodes on the active chains, ascending: the only ones a solve can move.
+    pub fn covered(&self) -> &[usize] {
+        &self.covered
     }
 }
 

@@ -63,6 +63,109 @@ impl Workspace {
     }
 }
 
+/// The internal energy's gradient and tangent matrix, kept term by term (each spring's and each
+/// rod's part) so that after a step that moved a few nodes only their springs and the rods next
+/// to them are evaluated again. The force solve's Newton steps move only the chains a dent drags
+/// (see [`crate::cyclic::Windowed`]), a fraction of the contour. Each node's sum is formed in the
+/// order [`Springs::internal_gradient`] forms it, so the values are the same to the bit.
+#[derive(Clone, Debug)]
+pub struct GradientCache {
+    spring_g: Vec<V2>,
+    spring_h: Vec<Matrix2<f64>>,
+    rod_g: Vec<Option<V2>>,
+    rod_h: Vec<Option<Matrix2<f64>>>,
+    /// Gradient of the internal energy (no applied forces).
+    pub grad: Vec<V2>,
+    pub hess: BlockCyclic,
+    node_dirty: Vec<bool>,
+    rod_dirty: Vec<bool>,
+}
+
+impl GradientCache {
+    pub fn new(n: usize) -> GradientCache {
+        GradientCache {
+            spring_g: vec![V2::zeros(); 2 * n],
+            spring_h: vec![Matrix2::zeros(); 2 * n],
+            rod_g: vec![None; n],
+            rod_h: vec![None; n],
+            grad: vec![V2::zeros(); n],
+            hess: BlockCyclic::zeros(n),
+            node_dirty: vec![false; n],
+            rod_dirty: vec![false; n],
+        }
+    }
+
+    /// Evaluates every term at `u`.
+    pub fn compute_all(&mut self, sp: &Springs, u: &[V2]) {
+        let n = u.len();
+        self.node_dirty.iter_mut().for_each(|x| *x = true);
+        self.rod_dirty.iter_mut().for_each(|x| *x = true);
+        self.refresh(sp, u, 0..n);
+    }
+
+    /// Evaluates again the terms that depend on the nodes `moved` (the others must not have moved
+    /// since the last evaluation).
+    pub fn update(&mut self, sp: &Springs, u: &[V2], moved: &[usize]) {
+        let n = u.len();
+        for &i in moved {
+            self.node_dirty[i] = true;
+            self.rod_dirty[i] = true;
+            self.rod_dirty[(i + n - 1) % n] = true;
+        }
+        self.refresh(sp, u, moved.iter().copied());
+    }
+
+    fn refresh(&mut self, sp: &Springs, u: &[V2], moved: impl Iterator<Item = usize> + Clone) {
+        let n = u.len();
+        for i in moved.clone() {
+            if self.node_dirty[i] {
+                for s in [2 * i, 2 * i + 1] {
+                    self.spring_g[s] = sp.spring_gradient(s, u[i]);
+                    self.spring_h[s] = sp.spring_tangent(s, u[i]);
+                }
+            }
+            for k in [(i + n - 1) % n, i] {
+                if self.rod_dirty[k] {
+                    (self.rod_g[k], self.rod_h[k]) = sp.rod_terms(k, u);
+                    self.hess.upper[k] = Matrix2::zeros();
+                    if let Some(kb) = self.rod_h[k] {
+                        self.hess.upper[k] -= kb;
+                    }
+                    self.rod_dirty[k] = false;
+                    // Both ends of a rod see its force.
+                    self.node_dirty[k] = true;
+                    self.node_dirty[(k + 1) % n] = true;
+                }
+            }
+        }
+        // Assemble every node that one of the new terms touches: springs of the node, then the
+        // rods in the order the loop over rods meets them (rod i-1 before rod i, except at node 0).
+        for i in moved.flat_map(|i| [(i + n - 1) % n, i, (i + 1) % n]) {
+            if !self.node_dirty[i] {
+                continue;
+            }
+            self.node_dirty[i] = false;
+            let (first, second) = if i == 0 { (0, n - 1) } else { (i - 1, i) };
+            let mut g = -V2::zeros() + self.spring_g[2 * i] + self.spring_g[2 * i + 1];
+            let mut h = Matrix2::zeros() + self.spring_h[2 * i] + self.spring_h[2 * i + 1];
+            for k in [first, second] {
+                if let Some(f) = self.rod_g[k] {
+                    if k == i {
+                        g -= f;
+                    } else {
+                        g += f;
+                    }
+                }
+                if let Some(kb) = self.rod_h[k] {
+                    h += kb;
+                }
+            }
+            self.grad[i] = g;
+            self.hess.diag[i] = h;
+        }
+    }
+}
+
 impl Springs<'_> {
     /// Crush of spring `s` for node displacement `u`.
     #[inline]
@@ -122,46 +225,73 @@ impl Springs<'_> {
             h.fill_zero();
         }
         for (s, sp) in m.springs.iter().enumerate() {
-            let law = &m.laws[sp.law];
-            let tlaw = &m.tangential_laws[sp.law];
-            let ui = u[sp.node];
-            let c = -sp.normal.dot(&ui);
-            let t = sp.tangent.dot(&ui);
-            let br = &self.branches[s];
-            g[sp.node] += sp.width * (-br.normal.force(law, c) * sp.normal + br.t_force(tlaw, t) * sp.tangent);
+            g[sp.node] += self.spring_gradient(s, u[sp.node]);
             if let Some(h) = h.as_deref_mut() {
-                let kn = br.normal.stiffness(law, c);
-                let kt = br.t_stiffness(tlaw, t);
-                h.diag[sp.node] +=
-                    sp.width * (kn * sp.normal * sp.normal.transpose() + kt * sp.tangent * sp.tangent.transpose());
+                h.diag[sp.node] += self.spring_tangent(s, u[sp.node]);
             }
         }
         for i in 0..n {
             let j = (i + 1) % n;
-            let d = (m.anchors[j] + u[j]) - (m.anchors[i] + u[i]);
-            let r = d.norm();
-            let stretch = r - m.rod_limit[i];
-            if stretch > 0.0 {
-                let fr = m.rod_stiffness * stretch * (d / r);
+            let (fr, kb) = self.rod_terms(i, u);
+            if let Some(fr) = fr {
                 g[j] += fr;
                 g[i] -= fr;
             }
-            // A rod that is taut, or within ROD_TAUT_BAND_M of it, enters the tangent matrix: the
-            // rods of an undisturbed stretch of contour sit exactly at their rest length, and a
-            // tangent that ignored them would let a pull travel along the chain one node per
-            // Newton iteration. The band is far below anything a result shows.
-            if stretch > -ROD_TAUT_BAND_M
-                && let Some(h) = h.as_deref_mut()
-            {
-                let e = d / r;
-                let k = m.rod_stiffness;
-                let ee = e * e.transpose();
-                let kb = k * (ee + (stretch.max(0.0) / r) * (Matrix2::identity() - ee));
+            if let (Some(kb), Some(h)) = (kb, h.as_deref_mut()) {
                 h.diag[i] += kb;
                 h.diag[j] += kb;
                 h.upper[i] -= kb;
             }
         }
+    }
+
+    /// Spring `s`'s part of the energy gradient at its node's displacement `ui`.
+    #[inline]
+    fn spring_gradient(&self, s: usize, ui: V2) -> V2 {
+        let m = self.model;
+        let sp = &m.springs[s];
+        let c = -sp.normal.dot(&ui);
+        let t = sp.tangent.dot(&ui);
+        let br = &self.branches[s];
+        sp.width
+            * (-br.normal.force(&m.laws[sp.law], c) * sp.normal
+                + br.t_force(&m.tangential_laws[sp.law], t) * sp.tangent)
+    }
+
+    /// Spring `s`'s part of the tangent matrix (its node's diagonal block).
+    #[inline]
+    fn spring_tangent(&self, s: usize, ui: V2) -> Matrix2<f64> {
+        let m = self.model;
+        let sp = &m.springs[s];
+        let c = -sp.normal.dot(&ui);
+        let t = sp.tangent.dot(&ui);
+        let br = &self.branches[s];
+        let kn = br.normal.stiffness(&m.laws[sp.law], c);
+        let kt = br.t_stiffness(&m.tangential_laws[sp.law], t);
+        sp.width * (kn * sp.normal * sp.normal.transpose() + kt * sp.tangent * sp.tangent.transpose())
+    }
+
+    /// Rod `i`'s (node `i` to `i+1`) force on node `i+1` if it is stretched, and its tangent block
+    /// if it is taut or nearly so.
+    #[inline]
+    fn rod_terms(&self, i: usize, u: &[V2]) -> (Option<V2>, Option<Matrix2<f64>>) {
+        let m = self.model;
+        let j = (i + 1) % u.len();
+        let d = (m.anchors[j] + u[j]) - (m.anchors[i] + u[i]);
+        let r = d.norm();
+        let stretch = r - m.rod_limit[i];
+        let fr = (stretch > 0.0).then(|| m.rod_stiffness * stretch * (d / r));
+        // A rod that is taut, or within ROD_TAUT_BAND_M of it, enters the tangent matrix: the
+        // rods of an undisturbed stretch of contour sit exactly at their rest length, and a
+        // tangent that ignored them would let a pull travel along the chain one node per
+        // Newton iteration. The band is far below anything a result shows.
+        let kb = (stretch > -ROD_TAUT_BAND_M).then(|| {
+            let e = d / r;
+            let k = m.rod_stiffness;
+            let ee = e * e.transpose();
+            k * (ee + (stretch.max(0.0) / r) * (Matrix2::identity() - ee))
+        });
+        (fr, kb)
     }
 
     /// Minimises the energy under node forces `f` (vehicle frame), starting from `u`.
@@ -258,6 +388,44 @@ impl Springs<'_> {
         }
         let n = u.len();
         for i in 0..n {
+            let j = (i + 1) % n;
+            if d[i] == V2::zeros() && d[j] == V2::zeros() {
+                continue;
+            }
+            let dd = (m.anchors[j] + u[j]) - (m.anchors[i] + u[i]);
+            let r = dd.norm();
+            let stretch = r - m.rod_limit[i];
+            if stretch > 0.0 {
+                s += m.rod_stiffness * stretch * (dd / r).dot(&(d[j] - d[i]));
+            }
+        }
+        s
+    }
+
+    /// [`Springs::directional_derivative`] for a direction `d` that vanishes off `nodes`
+    /// (ascending): only their springs and the rods `rods` (ascending, every rod with an end in
+    /// `nodes`) are visited, in the same order, so the sum is the same to the bit.
+    pub fn directional_derivative_on(&self, u: &[V2], d: &[V2], nodes: &[usize], rods: &[usize]) -> f64 {
+        let m = self.model;
+        let mut s = 0.0;
+        for &i in nodes {
+            let di = d[i];
+            if di == V2::zeros() {
+                continue;
+            }
+            let ui = u[i];
+            for k in [2 * i, 2 * i + 1] {
+                let sp = &m.springs[k];
+                let br = &self.branches[k];
+                let c = -sp.normal.dot(&ui);
+                let t = sp.tangent.dot(&ui);
+                s += sp.width
+                    * (-br.normal.force(&m.laws[sp.law], c) * sp.normal.dot(&di)
+                        + br.t_force(&m.tangential_laws[sp.law], t) * sp.tangent.dot(&di));
+            }
+        }
+        let n = u.len();
+        for &i in rods {
             let j = (i + 1) % n;
             if d[i] == V2::zeros() && d[j] == V2::zeros() {
                 continue;

@@ -22,8 +22,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::cyclic::BlockCyclic;
-use crate::equilibrium::Springs;
+use crate::cyclic::Windowed;
+use crate::equilibrium::{GradientCache, Springs};
 use crate::geometry::V2;
 use crate::law::SpringBranches;
 use crate::model::VehicleModel;
@@ -81,6 +81,33 @@ pub struct ForceSolution {
     pub line_search: usize,
 }
 
+/// One vehicle's working storage for a force solve, kept across its Newton iterations.
+struct Work {
+    /// The entries acting on this vehicle, in the order of `entries`.
+    entries: Vec<Entry>,
+    /// Its links with the (node, force vector) pairs where each acts.
+    links: Vec<LinkOnVehicle>,
+    cache: GradientCache,
+    /// Nodes moved since `cache` was last brought up to date; `None` before the first evaluation.
+    moved: Option<Vec<usize>>,
+    /// Gradient of the augmented Lagrangian with respect to this vehicle's displacements.
+    grad: Vec<V2>,
+    seed: Vec<bool>,
+    window: Windowed,
+    rhs: Vec<V2>,
+    /// The Newton direction (zero off the active chains).
+    dir: Vec<V2>,
+    /// `H⁻¹ g_l` for each of its active links (link, vector); the vectors are reused.
+    z: Vec<(usize, Vec<V2>)>,
+    spare: Vec<Vec<V2>>,
+    gm: Vec<V2>,
+    /// (position in the active set, node, force vector) of its active links' entries.
+    act: Vec<(usize, usize, V2)>,
+    /// Rods with an end on an active chain, ascending.
+    rods: Vec<usize>,
+    trial: Vec<V2>,
+}
+
 /// Solves for the link forces and the deformed contours. `delta[l]` is link `l`'s intrusion;
 /// `entries` say where a unit force of each link acts on the deformable bodies (a link with a
 /// rigid obstacle has entries on one vehicle only); `guess` are starting multipliers (a good guess
@@ -100,21 +127,44 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
     if nl == 0 {
         return out;
     }
-    let mut by_vehicle: Vec<Vec<Entry>> = vec![Vec::new(); nv];
+    let mut work: Vec<Option<Work>> = (0..nv).map(|_| None).collect();
     for e in entries {
-        by_vehicle[e.veh].push(*e);
+        let n = veh[e.veh].u.len();
+        let w = work[e.veh].get_or_insert_with(|| Work {
+            entries: Vec::new(),
+            links: Vec::new(),
+            cache: GradientCache::new(n),
+            moved: None,
+            grad: vec![V2::zeros(); n],
+            seed: vec![false; n],
+            window: Windowed::default(),
+            rhs: vec![V2::zeros(); n],
+            dir: vec![V2::zeros(); n],
+            z: Vec::new(),
+            spare: Vec::new(),
+            gm: vec![V2::zeros(); n],
+            act: Vec::new(),
+            rods: Vec::new(),
+            trial: veh[e.veh].u.clone(),
+        });
+        w.entries.push(*e);
     }
-    let involved: Vec<usize> = (0..nv).filter(|&v| !by_vehicle[v].is_empty()).collect();
-    // Per vehicle, its links with the (node, force vector) pairs where each acts.
-    let grouped: Vec<Vec<LinkOnVehicle>> = by_vehicle
-        .iter()
-        .map(|es| {
-            let mut links: Vec<usize> = es.iter().map(|e| e.link).collect();
-            links.sort_unstable();
-            links.dedup();
-            links.into_iter().map(|l| (l, es.iter().filter(|e| e.link == l).map(|e| (e.node, e.g)).collect())).collect()
-        })
-        .collect();
+    let involved: Vec<usize> = (0..nv).filter(|&v| work[v].is_some()).collect();
+    // Index into `work` of each involved vehicle.
+    let mut slot = vec![usize::MAX; nv];
+    for (k, &v) in involved.iter().enumerate() {
+        slot[v] = k;
+    }
+    let mut work: Vec<Work> = work.into_iter().flatten().collect();
+    for w in &mut work {
+        let mut links: Vec<usize> = w.entries.iter().map(|e| e.link).collect();
+        links.sort_unstable();
+        links.dedup();
+        w.links = links
+            .into_iter()
+            .map(|l| (l, w.entries.iter().filter(|e| e.link == l).map(|e| (e.node, e.g)).collect()))
+            .collect();
+    }
     let k_node = involved
         .iter()
         .map(|&v| {
@@ -127,44 +177,50 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
         .max(1.0);
     let kappa = PENALTY_RATIO * k_node;
     let mut lambda: Vec<f64> = (0..nl).map(|l| guess.get(l).copied().unwrap_or(0.0).max(0.0)).collect();
-    let mut grad: Vec<Vec<V2>> = veh.iter().map(|v| vec![V2::zeros(); v.u.len()]).collect();
-    let mut hess: Vec<BlockCyclic> = veh.iter().map(|v| BlockCyclic::zeros(v.u.len())).collect();
-    let mut trial: Vec<Vec<V2>> = veh.iter().map(|v| v.u.clone()).collect();
-    let closure = |veh: &[VehicleSolve], u: Option<&[Vec<V2>]>| -> Vec<f64> {
-        let mut c = vec![0.0; nl];
+    let closure = |veh: &[VehicleSolve], c: &mut Vec<f64>| {
+        c.clear();
+        c.resize(nl, 0.0);
         for e in entries {
-            let ui = match u {
-                Some(u) => u[e.veh][e.node],
-                None => veh[e.veh].u[e.node],
-            };
-            c[e.link] += e.g.dot(&(ui - veh[e.veh].u0[e.node]));
+            c[e.link] += e.g.dot(&(veh[e.veh].u[e.node] - veh[e.veh].u0[e.node]));
         }
-        c
     };
+    let mut clo = vec![0.0; nl];
+    let mut force = vec![0.0; nl];
+    let mut c1 = vec![0.0; nl];
+    let mut pos = vec![usize::MAX; nl];
+    let mut active: Vec<usize> = Vec::with_capacity(nl);
     for update in 0..MAX_UPDATES {
         out.iterations = update + 1;
         for _ in 0..MAX_NEWTON {
             out.newton += 1;
-            let clo = closure(veh, None);
-            let force: Vec<f64> = (0..nl).map(|l| (lambda[l] + kappa * (delta[l] - clo[l])).max(0.0)).collect();
+            closure(veh, &mut clo);
+            for l in 0..nl {
+                force[l] = (lambda[l] + kappa * (delta[l] - clo[l])).max(0.0);
+            }
             let mut gmax: f64 = 0.0;
             let mut scale: f64 = 1.0;
-            for &v in &involved {
+            for (w, &v) in work.iter_mut().zip(&involved) {
                 let vs = &mut veh[v];
                 vs.f.iter_mut().for_each(|x| *x = V2::zeros());
-                for e in &by_vehicle[v] {
+                for e in &w.entries {
                     vs.f[e.node] += e.g * force[e.link];
                 }
-                let zero = vec![V2::zeros(); vs.u.len()];
-                Springs { model: vs.model, branches: &vs.branches }.internal_gradient(
-                    &vs.u,
-                    &mut grad[v],
-                    &mut hess[v],
-                    &zero,
-                );
-                for (g, fa) in grad[v].iter_mut().zip(&vs.f) {
+                let springs = Springs { model: vs.model, branches: &vs.branches };
+                match w.moved.take() {
+                    None => w.cache.compute_all(&springs, &vs.u),
+                    Some(moved) => {
+                        w.cache.update(&springs, &vs.u, &moved);
+                        w.moved = Some(moved);
+                    }
+                }
+                if let Some(m) = w.moved.as_mut() {
+                    m.clear();
+                } else {
+                    w.moved = Some(Vec::new());
+                }
+                for ((g, gi), fa) in w.grad.iter_mut().zip(&w.cache.grad).zip(&vs.f) {
                     scale = scale.max(fa.norm());
-                    *g -= fa;
+                    *g = gi - fa;
                     gmax = gmax.max(g.norm());
                 }
                 let floor = crate::equilibrium::ROUND_OFF_FACTOR
@@ -177,56 +233,71 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                 break;
             }
             // Newton step (H + κ G_A G_Aᵀ) Δu = -grad by the Woodbury identity.
-            let active: Vec<usize> = (0..nl).filter(|&l| force[l] > 0.0).collect();
-            let mut pos = vec![usize::MAX; nl];
+            active.clear();
+            active.extend((0..nl).filter(|&l| force[l] > 0.0));
+            pos.iter_mut().for_each(|p| *p = usize::MAX);
             for (k, &l) in active.iter().enumerate() {
                 pos[l] = k;
             }
             let na = active.len();
-            let mut y: Vec<Vec<V2>> = vec![Vec::new(); nv];
-            let mut z: Vec<Vec<(usize, Vec<V2>)>> = vec![Vec::new(); nv];
             let mut s_mat = DMatrix::<f64>::identity(na, na) / kappa;
             let mut gy = DVector::<f64>::zeros(na);
             let mut ok = true;
-            for &v in &involved {
+            for w in work.iter_mut() {
                 // Only the chains that carry a link or an unbalanced force move (see `Windowed`).
                 let tol = NEWTON_TOLERANCE * scale;
-                let mut seed: Vec<bool> = grad[v].iter().map(|g| g.norm() > tol).collect();
-                for e in &by_vehicle[v] {
-                    seed[e.node] = true;
+                for (s, g) in w.seed.iter_mut().zip(&w.grad) {
+                    *s = g.norm() > tol;
                 }
-                let Some(factor) = hess[v].factor_active(&seed) else {
+                for e in &w.entries {
+                    w.seed[e.node] = true;
+                }
+                if !w.window.refactor(&w.cache.hess, &w.seed) {
                     ok = false;
                     break;
-                };
-                let rhs: Vec<V2> = grad[v].iter().map(|g| -g).collect();
-                let yv = factor.solve(&rhs);
-                // (position in the active set, node, force vector) of this vehicle's active links.
-                let pos_ref = &pos;
-                let act: Vec<(usize, usize, V2)> = grouped[v]
-                    .iter()
-                    .filter(|(l, _)| pos_ref[*l] != usize::MAX)
-                    .flat_map(|(l, es)| es.iter().map(move |(node, g)| (pos_ref[*l], *node, *g)))
-                    .collect();
-                for &(p, node, g) in &act {
-                    gy[p] += g.dot(&yv[node]);
                 }
-                let mut gm = vec![V2::zeros(); yv.len()];
-                for (l, es) in grouped[v].iter().filter(|(l, _)| pos[*l] != usize::MAX) {
-                    for &(node, g) in es {
-                        gm[node] += g;
+                for (r, g) in w.rhs.iter_mut().zip(&w.grad) {
+                    *r = -g;
+                }
+                w.dir.iter_mut().for_each(|d| *d = V2::zeros());
+                w.window.solve_into(&w.rhs, &mut w.dir);
+                w.act.clear();
+                for (l, es) in &w.links {
+                    if pos[*l] != usize::MAX {
+                        w.act.extend(es.iter().map(|(node, g)| (pos[*l], *node, *g)));
                     }
-                    let zm = factor.solve(&gm);
+                }
+                for &(p, node, g) in &w.act {
+                    gy[p] += g.dot(&w.dir[node]);
+                }
+                w.spare.extend(w.z.drain(..).map(|(_, zm)| zm));
+                for (l, es) in w.links.iter().filter(|(l, _)| pos[*l] != usize::MAX) {
+                    for &(node, g) in es {
+                        w.gm[node] += g;
+                    }
+                    let mut zm = w.spare.pop().unwrap_or_else(|| vec![V2::zeros(); w.gm.len()]);
+                    zm.iter_mut().for_each(|x| *x = V2::zeros());
+                    w.window.solve_touching(es.iter().map(|(node, _)| *node), &w.gm, &mut zm);
                     for &(node, _) in es {
-                        gm[node] = V2::zeros();
+                        w.gm[node] = V2::zeros();
                     }
                     let col = pos[*l];
-                    for &(p, node, g) in &act {
+                    for &(p, node, g) in &w.act {
                         s_mat[(p, col)] += g.dot(&zm[node]);
                     }
-                    z[v].push((*l, zm));
+                    w.z.push((*l, zm));
                 }
-                y[v] = yv;
+                let n = w.dir.len();
+                w.rods.clear();
+                for &i in w.window.covered() {
+                    let prev = (i + n - 1) % n;
+                    if i == 0 || !w.window.covers(prev) {
+                        w.rods.push(prev);
+                    }
+                    w.rods.push(i);
+                }
+                w.rods.sort_unstable();
+                w.rods.dedup();
             }
             if !ok {
                 break;
@@ -242,15 +313,13 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                     },
                 }
             };
-            for &v in &involved {
-                let mut d = std::mem::take(&mut y[v]);
-                for (m, zm) in &z[v] {
+            for w in work.iter_mut() {
+                for (m, zm) in &w.z {
                     let tm = t[pos[*m]];
-                    for (di, zi) in d.iter_mut().zip(zm) {
-                        *di -= zi * tm;
+                    for &i in w.window.covered() {
+                        w.dir[i] -= zm[i] * tm;
                     }
                 }
-                y[v] = d;
             }
             // Exact line search: the augmented Lagrangian along the Newton direction is convex and
             // piecewise quadratic (springs change branch, rods tighten, links load), so its
@@ -258,22 +327,27 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
             // search would stop at whatever power of two first decreased the energy and waste
             // Newton iterations on each kink of the spring laws.
             let slope: f64 =
-                involved.iter().map(|&v| grad[v].iter().zip(&y[v]).map(|(g, d)| g.dot(d)).sum::<f64>()).sum();
+                work.iter().map(|w| w.window.covered().iter().map(|&i| w.grad[i].dot(&w.dir[i])).sum::<f64>()).sum();
             if !(slope < 0.0) {
                 break;
             }
-            let mut c1 = vec![0.0; nl];
+            c1.iter_mut().for_each(|x| *x = 0.0);
             for e in entries {
-                c1[e.link] += e.g.dot(&y[e.veh][e.node]);
+                c1[e.link] += e.g.dot(&work[slot[e.veh]].dir[e.node]);
             }
-            let mut derivative = |alpha: f64, trial: &mut Vec<Vec<V2>>, veh: &[VehicleSolve]| -> f64 {
+            let mut derivative = |alpha: f64, work: &mut [Work], veh: &[VehicleSolve]| -> f64 {
                 let mut s = 0.0;
-                for &v in &involved {
-                    for ((tu, u), d) in trial[v].iter_mut().zip(&veh[v].u).zip(&y[v]) {
-                        *tu = u + d * alpha;
+                for (w, &v) in work.iter_mut().zip(&involved) {
+                    let u = &veh[v].u;
+                    for &i in w.window.covered() {
+                        w.trial[i] = u[i] + w.dir[i] * alpha;
                     }
-                    s += Springs { model: veh[v].model, branches: &veh[v].branches }
-                        .directional_derivative(&trial[v], &y[v]);
+                    s += Springs { model: veh[v].model, branches: &veh[v].branches }.directional_derivative_on(
+                        &w.trial,
+                        &w.dir,
+                        w.window.covered(),
+                        &w.rods,
+                    );
                 }
                 for l in 0..nl {
                     let f = (lambda[l] + kappa * (delta[l] - clo[l] - alpha * c1[l])).max(0.0);
@@ -284,13 +358,13 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
             };
             let (mut a0, mut d0) = (0.0, slope);
             let mut alpha = 1.0;
-            let mut d1 = derivative(1.0, &mut trial, veh);
+            let mut d1 = derivative(1.0, &mut work, veh);
             if d1 > 0.0 {
                 let mut a1 = 1.0;
                 let mut side = 0;
                 for _ in 0..12 {
                     alpha = a0 - d0 * (a1 - a0) / (d1 - d0);
-                    let d = derivative(alpha, &mut trial, veh);
+                    let d = derivative(alpha, &mut work, veh);
                     if d.abs() <= 0.1 * slope.abs() {
                         break;
                     }
@@ -310,34 +384,43 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                         side = 1;
                     }
                 }
-                derivative(alpha, &mut trial, veh);
+                derivative(alpha, &mut work, veh);
             }
-            let step: f64 = involved.iter().flat_map(|&v| y[v].iter().map(|d| d.norm())).fold(0.0, f64::max) * alpha;
-            for &v in &involved {
-                veh[v].u.copy_from_slice(&trial[v]);
+            let step: f64 =
+                work.iter().flat_map(|w| w.window.covered().iter().map(|&i| w.dir[i].norm())).fold(0.0, f64::max)
+                    * alpha;
+            for (w, &v) in work.iter_mut().zip(&involved) {
+                let u = &mut veh[v].u;
+                let moved = w.moved.get_or_insert_with(Vec::new);
+                for &i in w.window.covered() {
+                    u[i] = w.trial[i];
+                    moved.push(i);
+                }
             }
             if step < 1e-14 {
                 break;
             }
         }
-        let clo = closure(veh, None);
-        let force: Vec<f64> = (0..nl).map(|l| (lambda[l] + kappa * (delta[l] - clo[l])).max(0.0)).collect();
+        closure(veh, &mut clo);
+        for l in 0..nl {
+            force[l] = (lambda[l] + kappa * (delta[l] - clo[l])).max(0.0);
+        }
         let viol = (0..nl)
             .map(|l| if force[l] > 0.0 { (clo[l] - delta[l]).abs() } else { (delta[l] - clo[l]).max(0.0) })
             .fold(0.0, f64::max);
         out.residual_m = viol;
         out.forces.copy_from_slice(&force);
-        lambda = force;
+        lambda.copy_from_slice(&force);
         if viol <= tol {
             out.converged = true;
             break;
         }
     }
     // The applied forces that the final contours balance.
-    for &v in &involved {
+    for (w, &v) in work.iter().zip(&involved) {
         let vs = &mut veh[v];
         vs.f.iter_mut().for_each(|x| *x = V2::zeros());
-        for e in &by_vehicle[v] {
+        for e in &w.entries {
             vs.f[e.node] += e.g * out.forces[e.link];
         }
     }
