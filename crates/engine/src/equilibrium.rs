@@ -16,6 +16,11 @@
 //! only to its two neighbours, so every Newton system is cyclic block-tridiagonal and solved in
 //! O(n) by [`crate::cyclic`]. The gradient of `E` is the residual of the paper's equilibrium
 //! equations; convergence is declared when it is negligible against the forces involved.
+//!
+//! The engine uses this solve to relax a loaded contour (no forces): every loaded spring then
+//! leaves its kink along its unloading line, so the tangent takes the unloading slope there
+//! ([`crate::law::Branch::unloading_stiffness`]) and the first Newton step lands close to the
+//! spring-back instead of overshooting it `1/e²`-fold and backtracking.
 
 use nalgebra::Matrix2;
 
@@ -121,7 +126,7 @@ impl GradientCache {
             if self.node_dirty[i] {
                 for s in [2 * i, 2 * i + 1] {
                     self.spring_g[s] = sp.spring_gradient(s, u[i]);
-                    self.spring_h[s] = sp.spring_tangent(s, u[i]);
+                    self.spring_h[s] = sp.spring_tangent(s, u[i], false);
                 }
             }
             for k in [(i + n - 1) % n, i] {
@@ -214,7 +219,7 @@ impl Springs<'_> {
     }
 
     /// Gradient of the total energy and, optionally, its Hessian.
-    fn gradient(&self, u: &[V2], f: &[V2], g: &mut [V2], hess: Option<&mut BlockCyclic>) {
+    fn gradient(&self, u: &[V2], f: &[V2], g: &mut [V2], hess: Option<&mut BlockCyclic>, unloading: bool) {
         let m = self.model;
         let n = u.len();
         for i in 0..n {
@@ -227,7 +232,7 @@ impl Springs<'_> {
         for (s, sp) in m.springs.iter().enumerate() {
             g[sp.node] += self.spring_gradient(s, u[sp.node]);
             if let Some(h) = h.as_deref_mut() {
-                h.diag[sp.node] += self.spring_tangent(s, u[sp.node]);
+                h.diag[sp.node] += self.spring_tangent(s, u[sp.node], unloading);
             }
         }
         for i in 0..n {
@@ -258,16 +263,23 @@ impl Springs<'_> {
                 + br.t_force(&m.tangential_laws[sp.law], t) * sp.tangent)
     }
 
-    /// Spring `s`'s part of the tangent matrix (its node's diagonal block).
+    /// Spring `s`'s part of the tangent matrix (its node's diagonal block). A spring sitting on
+    /// its kink (at the largest crush it reached) has two slopes; `unloading` takes the unloading
+    /// one, the slope a contour meets when it relaxes (see [`Springs::solve`]), and otherwise the
+    /// loading one, what a force solve pushing further meets.
     #[inline]
-    fn spring_tangent(&self, s: usize, ui: V2) -> Matrix2<f64> {
+    fn spring_tangent(&self, s: usize, ui: V2, unloading: bool) -> Matrix2<f64> {
         let m = self.model;
         let sp = &m.springs[s];
         let c = -sp.normal.dot(&ui);
         let t = sp.tangent.dot(&ui);
         let br = &self.branches[s];
-        let kn = br.normal.stiffness(&m.laws[sp.law], c);
-        let kt = br.t_stiffness(&m.tangential_laws[sp.law], t);
+        let (law, tlaw) = (&m.laws[sp.law], &m.tangential_laws[sp.law]);
+        let (kn, kt) = if unloading {
+            (br.normal.unloading_stiffness(law, c), br.t_unloading_stiffness(tlaw, t))
+        } else {
+            (br.normal.stiffness(law, c), br.t_stiffness(tlaw, t))
+        };
         sp.width * (kn * sp.normal * sp.normal.transpose() + kt * sp.tangent * sp.tangent.transpose())
     }
 
@@ -294,7 +306,9 @@ impl Springs<'_> {
         (fr, kb)
     }
 
-    /// Minimises the energy under node forces `f` (vehicle frame), starting from `u`.
+    /// Minimises the energy under node forces `f` (vehicle frame), starting from `u`. The tangent
+    /// takes a kinked spring's unloading slope (see the module docs): the engine relaxes loaded
+    /// contours with this; for other uses it costs at most an extra Newton step.
     pub fn solve(&self, f: &[V2], u: &mut [V2], ws: &mut Workspace) -> SolveStats {
         let n = u.len();
         let fmax = f.iter().map(|v| v.norm()).fold(0.0, f64::max);
@@ -302,7 +316,7 @@ impl Springs<'_> {
         let mut recent: Vec<f64> = Vec::with_capacity(3);
         for it in 0..MAX_NEWTON {
             stats.iterations = it + 1;
-            self.gradient(u, f, &mut ws.grad, Some(&mut ws.hess));
+            self.gradient(u, f, &mut ws.grad, Some(&mut ws.hess), true);
             let gmax = ws.grad.iter().map(|v| v.norm()).fold(0.0, f64::max);
             // Round-off floor: a rod's force is its stiffness times a difference of coordinates.
             let floor = ROUND_OFF_FACTOR * self.model.rod_stiffness * self.model.radius_m.max(1.0) * f64::EPSILON;
@@ -443,7 +457,7 @@ impl Springs<'_> {
     /// Gradient of the internal energy (spring and rod forces on the nodes, with the sign of a
     /// residual: zero in equilibrium without load) and its tangent matrix at `u`.
     pub fn internal_gradient(&self, u: &[V2], g: &mut [V2], h: &mut BlockCyclic, zero: &[V2]) {
-        self.gradient(u, zero, g, Some(h));
+        self.gradient(u, zero, g, Some(h), false);
     }
 
     /// Largest stretch of any rod beyond its rest length.
@@ -568,7 +582,7 @@ mod tests {
         assert!(sp.max_rod_stretch(&u) < 5e-4 + 1e-4);
         // Equilibrium: the spring forces carry the whole applied load.
         let mut g = vec![V2::zeros(); n];
-        sp.gradient(&u, &f, &mut g, None);
+        sp.gradient(&u, &f, &mut g, None, false);
         let gmax = g.iter().map(|v| v.norm()).fold(0.0, f64::max);
         // Against a 60 kN load: the solver stops at round-off of the stiff rods (about 1e-2 N).
         assert!(gmax < 2e-2, "residual {gmax}");

@@ -294,6 +294,16 @@ impl Branch {
     pub fn stiffness(&self, law: &ZoneLaw, c: f64) -> f64 {
         if c >= self.c_max - KINK_M { law.slope(c) } else { self.ku }
     }
+
+    /// Tangent stiffness per width at `c` for a spring about to unload: like
+    /// [`Branch::stiffness`], but at the kink itself the unloading slope. A contour that relaxes
+    /// from a loaded state leaves every loaded spring's kink outward, along the steep unloading
+    /// line; the loading slope there would make Newton's first step overshoot the spring-back
+    /// by the ratio of the slopes (`1/e²`).
+    #[inline]
+    pub fn unloading_stiffness(&self, law: &ZoneLaw, c: f64) -> f64 {
+        if c > self.c_max + KINK_M || (self.c_max == 0.0 && c >= 0.0) { law.slope(c) } else { self.ku }
+    }
 }
 
 /// What a spring remembers between steps.
@@ -355,6 +365,12 @@ impl SpringBranches {
     #[inline]
     pub fn t_stiffness(&self, law: &ZoneLaw, t: f64) -> f64 {
         if self.t_sign == 0.0 { law.slope(t.abs()) } else { self.tangential.stiffness(law, self.t_sign * t) }
+    }
+
+    /// Tangential counterpart of [`Branch::unloading_stiffness`].
+    #[inline]
+    pub fn t_unloading_stiffness(&self, law: &ZoneLaw, t: f64) -> f64 {
+        if self.t_sign == 0.0 { law.slope(t.abs()) } else { self.tangential.unloading_stiffness(law, self.t_sign * t) }
     }
 }
 
