@@ -24,7 +24,7 @@
 
 use nalgebra::Matrix2;
 
-use crate::cyclic::BlockCyclic;
+use crate::cyclic::{BlockCyclic, Windowed};
 use crate::geometry::V2;
 use crate::law::SpringBranches;
 use crate::model::VehicleModel;
@@ -54,7 +54,10 @@ pub struct Workspace {
     grad: Vec<V2>,
     step: Vec<V2>,
     trial: Vec<V2>,
-    hess: BlockCyclic,
+    cache: GradientCache,
+    window: Windowed,
+    seed: Vec<bool>,
+    rods: Vec<usize>,
 }
 
 impl Workspace {
@@ -63,7 +66,10 @@ impl Workspace {
             grad: vec![V2::zeros(); n],
             step: vec![V2::zeros(); n],
             trial: vec![V2::zeros(); n],
-            hess: BlockCyclic::zeros(n),
+            cache: GradientCache::with_tangent(n, true),
+            window: Windowed::default(),
+            seed: vec![false; n],
+            rods: Vec::new(),
         }
     }
 }
@@ -75,7 +81,11 @@ impl Workspace {
 /// order [`Springs::internal_gradient`] forms it, so the values are the same to the bit.
 #[derive(Clone, Debug)]
 pub struct GradientCache {
+    /// Which slope a spring on its kink contributes to the tangent (see `Springs::spring_tangent`).
+    unloading: bool,
     spring_g: Vec<V2>,
+    /// Magnitude of each spring's normal force.
+    spring_f: Vec<f64>,
     spring_h: Vec<Matrix2<f64>>,
     rod_g: Vec<Option<V2>>,
     rod_h: Vec<Option<Matrix2<f64>>>,
@@ -87,8 +97,16 @@ pub struct GradientCache {
 }
 
 impl GradientCache {
+    /// A cache whose tangent takes the loading slope at a kink (what a force solve meets).
     pub fn new(n: usize) -> GradientCache {
+        GradientCache::with_tangent(n, false)
+    }
+
+    /// A cache whose tangent takes the unloading slope at a kink if `unloading`.
+    pub fn with_tangent(n: usize, unloading: bool) -> GradientCache {
         GradientCache {
+            unloading,
+            spring_f: vec![0.0; 2 * n],
             spring_g: vec![V2::zeros(); 2 * n],
             spring_h: vec![Matrix2::zeros(); 2 * n],
             rod_g: vec![None; n],
@@ -125,8 +143,8 @@ impl GradientCache {
         for i in moved.clone() {
             if self.node_dirty[i] {
                 for s in [2 * i, 2 * i + 1] {
-                    self.spring_g[s] = sp.spring_gradient(s, u[i]);
-                    self.spring_h[s] = sp.spring_tangent(s, u[i], false);
+                    (self.spring_g[s], self.spring_f[s]) = sp.spring_gradient(s, u[i]);
+                    self.spring_h[s] = sp.spring_tangent(s, u[i], self.unloading);
                 }
             }
             for k in [(i + n - 1) % n, i] {
@@ -168,6 +186,11 @@ impl GradientCache {
             self.grad[i] = g;
             self.hess.diag[i] = h;
         }
+    }
+
+    /// The largest spring force (a force magnitude typical of the state).
+    pub fn max_spring_force(&self) -> f64 {
+        self.spring_f.iter().copied().fold(0.0, f64::max)
     }
 }
 
@@ -230,7 +253,7 @@ impl Springs<'_> {
             h.fill_zero();
         }
         for (s, sp) in m.springs.iter().enumerate() {
-            g[sp.node] += self.spring_gradient(s, u[sp.node]);
+            g[sp.node] += self.spring_gradient(s, u[sp.node]).0;
             if let Some(h) = h.as_deref_mut() {
                 h.diag[sp.node] += self.spring_tangent(s, u[sp.node], unloading);
             }
@@ -250,17 +273,18 @@ impl Springs<'_> {
         }
     }
 
-    /// Spring `s`'s part of the energy gradient at its node's displacement `ui`.
+    /// Spring `s`'s part of the energy gradient at its node's displacement `ui`, and the
+    /// magnitude of its normal force.
     #[inline]
-    fn spring_gradient(&self, s: usize, ui: V2) -> V2 {
+    fn spring_gradient(&self, s: usize, ui: V2) -> (V2, f64) {
         let m = self.model;
         let sp = &m.springs[s];
         let c = -sp.normal.dot(&ui);
         let t = sp.tangent.dot(&ui);
         let br = &self.branches[s];
-        sp.width
-            * (-br.normal.force(&m.laws[sp.law], c) * sp.normal
-                + br.t_force(&m.tangential_laws[sp.law], t) * sp.tangent)
+        let fc = br.normal.force(&m.laws[sp.law], c);
+        let g = sp.width * (-fc * sp.normal + br.t_force(&m.tangential_laws[sp.law], t) * sp.tangent);
+        (g, (sp.width * fc).abs())
     }
 
     /// Spring `s`'s part of the tangent matrix (its node's diagonal block). A spring sitting on
@@ -309,18 +333,29 @@ impl Springs<'_> {
     /// Minimises the energy under node forces `f` (vehicle frame), starting from `u`. The tangent
     /// takes a kinked spring's unloading slope (see the module docs): the engine relaxes loaded
     /// contours with this; for other uses it costs at most an extra Newton step.
+    ///
+    /// As in the force solve, a Newton step moves only the chains of nodes (joined by taut rods)
+    /// that hold an unbalanced node ([`crate::cyclic::Windowed`]); the gradient is kept term by
+    /// term ([`GradientCache`]) and the line search compares the energy of the moved springs and
+    /// rods only, so relaxing a dent costs in proportion to the dent, not to the contour.
     pub fn solve(&self, f: &[V2], u: &mut [V2], ws: &mut Workspace) -> SolveStats {
         let n = u.len();
         let fmax = f.iter().map(|v| v.norm()).fold(0.0, f64::max);
         let mut stats = SolveStats::default();
         let mut recent: Vec<f64> = Vec::with_capacity(3);
+        // Round-off floor: a rod's force is its stiffness times a difference of coordinates.
+        let floor = ROUND_OFF_FACTOR * self.model.rod_stiffness * self.model.radius_m.max(1.0) * f64::EPSILON;
+        let mut e0 = self.total_energy(u, f);
+        ws.cache.compute_all(self, u);
+        ws.trial.copy_from_slice(u);
         for it in 0..MAX_NEWTON {
             stats.iterations = it + 1;
-            self.gradient(u, f, &mut ws.grad, Some(&mut ws.hess), true);
-            let gmax = ws.grad.iter().map(|v| v.norm()).fold(0.0, f64::max);
-            // Round-off floor: a rod's force is its stiffness times a difference of coordinates.
-            let floor = ROUND_OFF_FACTOR * self.model.rod_stiffness * self.model.radius_m.max(1.0) * f64::EPSILON;
-            let scale = 1.0 + fmax + self.force_scale(u);
+            let mut gmax: f64 = 0.0;
+            for ((g, gi), fi) in ws.grad.iter_mut().zip(&ws.cache.grad).zip(f) {
+                *g = gi - fi;
+                gmax = gmax.max(g.norm());
+            }
+            let scale = 1.0 + fmax + ws.cache.max_spring_force();
             let tol = (1e-9 * scale).max(floor);
             // Converged, or stalled at round-off (no 10 % gain in three iterations, already tiny).
             let stalled = recent.len() == 3 && gmax > 0.9 * recent[0] && gmax < 1e-6 * scale;
@@ -332,23 +367,36 @@ impl Springs<'_> {
                 recent.remove(0);
             }
             recent.push(gmax);
-            let Some(factor) = ws.hess.factor() else {
-                break;
-            };
-            for i in 0..n {
-                ws.step[i] = -ws.grad[i];
+            // Nodes within tolerance outside the chains of the unbalanced ones stay put.
+            for (s, g) in ws.seed.iter_mut().zip(&ws.grad) {
+                *s = g.norm() > tol;
             }
-            factor.solve_in_place(&mut ws.step);
-            let slope: f64 = ws.grad.iter().zip(&ws.step).map(|(a, b)| a.dot(b)).sum();
-            let e0 = self.total_energy(u, f);
+            if !ws.window.refactor(&ws.cache.hess, &ws.seed) {
+                break;
+            }
+            ws.step.iter_mut().for_each(|x| *x = V2::zeros());
+            ws.grad.iter_mut().for_each(|g| *g = -*g);
+            ws.window.solve_into(&ws.grad, &mut ws.step);
+            ws.grad.iter_mut().for_each(|g| *g = -*g);
+            let nodes = ws.window.covered();
+            ws.rods.clear();
+            for &i in nodes {
+                ws.rods.push((i + n - 1) % n);
+                ws.rods.push(i);
+            }
+            ws.rods.sort_unstable();
+            ws.rods.dedup();
+            let slope: f64 = nodes.iter().map(|&i| ws.grad[i].dot(&ws.step[i])).sum();
+            let before = self.local_energy(u, f, nodes, &ws.rods);
             let mut alpha = 1.0;
             let mut accepted = false;
+            let mut change = 0.0;
             for _ in 0..40 {
-                for i in 0..n {
+                for &i in nodes {
                     ws.trial[i] = u[i] + alpha * ws.step[i];
                 }
-                let e1 = self.total_energy(&ws.trial, f);
-                if e1 <= e0 + 1e-4 * alpha * slope + 1e-14 * e0.abs() {
+                change = self.local_energy(&ws.trial, f, nodes, &ws.rods) - before;
+                if change <= 1e-4 * alpha * slope + 1e-14 * e0.abs() {
                     accepted = true;
                     break;
                 }
@@ -356,11 +404,18 @@ impl Springs<'_> {
             }
             if !accepted {
                 // No decrease is possible at machine precision: u is the minimiser.
+                for &i in nodes {
+                    ws.trial[i] = u[i];
+                }
                 stats.converged = true;
                 break;
             }
-            let smax = ws.step.iter().map(|v| v.norm()).fold(0.0, f64::max) * alpha;
-            u.copy_from_slice(&ws.trial);
+            e0 += change;
+            let smax = nodes.iter().map(|&i| ws.step[i].norm()).fold(0.0, f64::max) * alpha;
+            for &i in nodes {
+                u[i] = ws.trial[i];
+            }
+            ws.cache.update(self, u, nodes);
             if smax < 1e-13 {
                 stats.converged = true;
                 break;
@@ -369,17 +424,23 @@ impl Springs<'_> {
         stats
     }
 
-    /// A force magnitude typical of the current state: the largest spring force.
-    fn force_scale(&self, u: &[V2]) -> f64 {
+    /// Energy of the springs of `nodes` and of the rods `rods`, less the work of the forces on
+    /// `nodes`: what changes when only `nodes` move.
+    fn local_energy(&self, u: &[V2], f: &[V2], nodes: &[usize], rods: &[usize]) -> f64 {
         let m = self.model;
-        m.springs
-            .iter()
-            .enumerate()
-            .map(|(s, sp)| {
-                let c = -sp.normal.dot(&u[sp.node]);
-                (sp.width * self.branches[s].normal.force(&m.laws[sp.law], c)).abs()
-            })
-            .fold(0.0, f64::max)
+        let n = u.len();
+        let mut e = 0.0;
+        for &i in nodes {
+            e += self.spring_potential(2 * i, u[i]) + self.spring_potential(2 * i + 1, u[i]) - u[i].dot(&f[i]);
+        }
+        for &i in rods {
+            let j = (i + 1) % n;
+            let stretch = ((m.anchors[j] + u[j]) - (m.anchors[i] + u[i])).norm() - m.rod_limit[i];
+            if stretch > 0.0 {
+                e += 0.5 * m.rod_stiffness * stretch * stretch;
+            }
+        }
+        e
     }
 
     /// Derivative of the internal energy at `u` in the direction `d`, `∇E(u)·d`, without
