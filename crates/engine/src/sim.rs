@@ -90,6 +90,9 @@ struct VehicleRun {
     /// Relaxed displacements used for contact detection in the current step.
     u_rel: Vec<V2>,
     history: Vec<SpringHistory>,
+    /// The spring laws of the next step, from `history` (kept up to date spring by spring: a
+    /// step changes the history of the few springs that reached a new largest crush or shear).
+    branches: Vec<SpringBranches>,
     loaded: bool,
     spring_work: f64,
     max_crush: f64,
@@ -416,7 +419,7 @@ impl Run<'_> {
         for (i, v) in st.vr.iter_mut().enumerate() {
             if v.loaded {
                 relaxed = true;
-                let br = branches(&models[i], &v.history);
+                let br = v.branches.clone();
                 let sp = Springs { model: &models[i], branches: &br };
                 energy_before[i] = sp.spring_energy(&v.u);
                 let zero = vec![V2::zeros(); v.u.len()];
@@ -501,7 +504,7 @@ impl Run<'_> {
             for (i, v) in st.vr.iter().enumerate() {
                 if rep.in_contact[i] {
                     slot[i] = solves.len();
-                    let br = step_branches[i].clone().unwrap_or_else(|| branches(&models[i], &v.history));
+                    let br = step_branches[i].clone().unwrap_or_else(|| v.branches.clone());
                     solves.push(VehicleSolve {
                         model: &models[i],
                         branches: br,
@@ -744,9 +747,14 @@ impl Run<'_> {
                 let e_before = if v.loaded { energy_before[i] } else { sp.spring_energy(&v.u) };
                 v.spring_work += sp.spring_energy(&vs.u) - e_before;
                 rep.rod_stretch = rep.rod_stretch.max(sp.max_rod_stretch(&vs.u));
-                for (h, spr) in v.history.iter_mut().zip(&models[i].springs) {
+                let m = &models[i];
+                for ((h, b), spr) in v.history.iter_mut().zip(&mut v.branches).zip(&m.springs) {
                     let u = vs.u[spr.node];
+                    let before = *h;
                     h.update(-spr.normal.dot(&u), spr.tangent.dot(&u));
+                    if *h != before {
+                        *b = SpringBranches::new(&m.laws[spr.law], &m.tangential_laws[spr.law], h);
+                    }
                 }
                 v.u.copy_from_slice(&vs.u);
                 v.loaded = true;
@@ -943,6 +951,7 @@ fn run(
                 u: vec![V2::zeros(); n],
                 u_rel: vec![V2::zeros(); n],
                 history: vec![SpringHistory::default(); m.springs.len()],
+                branches: branches(m, &vec![SpringHistory::default(); m.springs.len()]),
                 loaded: false,
                 spring_work: 0.0,
                 max_crush: 0.0,
