@@ -143,8 +143,7 @@ impl GradientCache {
         for i in moved.clone() {
             if self.node_dirty[i] {
                 for s in [2 * i, 2 * i + 1] {
-                    (self.spring_g[s], self.spring_f[s]) = sp.spring_gradient(s, u[i]);
-                    self.spring_h[s] = sp.spring_tangent(s, u[i], self.unloading);
+                    (self.spring_g[s], self.spring_f[s], self.spring_h[s]) = sp.spring_terms(s, u[i], self.unloading);
                 }
             }
             for k in [(i + n - 1) % n, i] {
@@ -285,6 +284,27 @@ impl Springs<'_> {
         let fc = br.normal.force(&m.laws[sp.law], c);
         let g = sp.width * (-fc * sp.normal + br.t_force(&m.tangential_laws[sp.law], t) * sp.tangent);
         (g, (sp.width * fc).abs())
+    }
+
+    /// [`Springs::spring_gradient`] and [`Springs::spring_tangent`] at once (crush and shear are
+    /// computed once; the values are the same).
+    #[inline]
+    fn spring_terms(&self, s: usize, ui: V2, unloading: bool) -> (V2, f64, Matrix2<f64>) {
+        let m = self.model;
+        let sp = &m.springs[s];
+        let c = -sp.normal.dot(&ui);
+        let t = sp.tangent.dot(&ui);
+        let br = &self.branches[s];
+        let (law, tlaw) = (&m.laws[sp.law], &m.tangential_laws[sp.law]);
+        let fc = br.normal.force(law, c);
+        let g = sp.width * (-fc * sp.normal + br.t_force(tlaw, t) * sp.tangent);
+        let (kn, kt) = if unloading {
+            (br.normal.unloading_stiffness(law, c), br.t_unloading_stiffness(tlaw, t))
+        } else {
+            (br.normal.stiffness(law, c), br.t_stiffness(tlaw, t))
+        };
+        let h = sp.width * (kn * sp.normal * sp.normal.transpose() + kt * sp.tangent * sp.tangent.transpose());
+        (g, (sp.width * fc).abs(), h)
     }
 
     /// Spring `s`'s part of the tangent matrix (its node's diagonal block). A spring sitting on

@@ -384,7 +384,7 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                         side = 1;
                     }
                 }
-                derivative(alpha, &mut work, veh);
+                // The last evaluation was at `alpha`: the trial displacements are the step's.
             }
             let step: f64 =
                 work.iter().flat_map(|w| w.window.covered().iter().map(|&i| w.dir[i].norm())).fold(0.0, f64::max)
