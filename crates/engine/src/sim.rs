@@ -105,7 +105,6 @@ struct VehicleRun {
     /// Contact force and moment at the end of the last step (for the next half kick).
     force: V2,
     moment: f64,
-    ws: Workspace,
 }
 
 /// What is reported per vehicle, gathered from accepted steps.
@@ -375,7 +374,9 @@ impl Run<'_> {
         (0..self.nv).any(|a| ((a + 1)..self.nb).any(|b| boxes[a].overlaps(&boxes[b])))
     }
 
-    fn step(&self, st: &mut State, dt: f64) -> StepReport {
+    /// Advances `st` by `dt`. `ws` are the vehicles' scratch buffers for the relaxation, kept out
+    /// of [`State`] so that saving the state for a repeated step does not copy them.
+    fn step(&self, st: &mut State, dt: f64, ws: &mut [Workspace]) -> StepReport {
         let (nv, nb, models) = (self.nv, self.nb, self.models);
         st.t += dt;
         let vel_start: Vec<V2> = st.vr.iter().map(|v| v.vel).collect();
@@ -424,7 +425,7 @@ impl Run<'_> {
                 energy_before[i] = sp.spring_energy(&v.u);
                 let zero = vec![V2::zeros(); v.u.len()];
                 let mut u = v.u.clone();
-                sp.solve(&zero, &mut u, &mut v.ws);
+                sp.solve(&zero, &mut u, &mut ws[i]);
                 v.u_rel = u;
                 step_branches[i] = Some(br);
             }
@@ -962,10 +963,10 @@ fn run(
                     && sv.velocity.yaw_rate_degs.unwrap_or(0.0).abs() < REST_YAW_DEGS,
                 force: V2::zeros(),
                 moment: 0.0,
-                ws: Workspace::new(n),
             }
         })
         .collect();
+    let mut ws: Vec<Workspace> = models.iter().map(|m| Workspace::new(m.node_count())).collect();
     let mut st = State {
         t: 0.0,
         vr,
@@ -1031,13 +1032,13 @@ fn run(
     while st.t < setup.max_time - 0.5 * dt_min {
         let h = dt_next.min(setup.max_time - st.t).max(dt_min.min(setup.max_time - st.t));
         let backup = run.contact_possible(&st, h).then(|| st.clone());
-        let mut rep = run.step(&mut st, h);
+        let mut rep = run.step(&mut st, h, &mut ws);
         if let (Some(tau), Some(saved)) = (rep.turning, backup)
             && tau * h < h - dt_min
         {
             st = saved;
             diag.shortened_steps += 1;
-            rep = run.step(&mut st, (tau * h).max(dt_min));
+            rep = run.step(&mut st, (tau * h).max(dt_min), &mut ws);
             // The contact now unloads: sub-step it for a few unloading quarter periods.
             if let Some(u) = rep.unloading_dt {
                 unloading_until = st.t + UNLOADING_PERIODS * UNLOADING_STEPS * u;
