@@ -414,20 +414,18 @@ impl Run<'_> {
         let mut ext_force = V2::zeros();
         let mut ext_moment = 0.0;
         // 2. Relax contours that carried load.
-        let mut step_branches: Vec<Option<Vec<SpringBranches>>> = vec![None; nv];
+        // The spring laws of the step are `v.branches`: only the end of a step in contact changes them.
         let mut energy_before: Vec<f64> = vec![0.0; nv];
         let mut relaxed = false;
         for (i, v) in st.vr.iter_mut().enumerate() {
             if v.loaded {
                 relaxed = true;
-                let br = v.branches.clone();
-                let sp = Springs { model: &models[i], branches: &br };
+                let sp = Springs { model: &models[i], branches: &v.branches };
                 energy_before[i] = sp.spring_energy(&v.u);
                 let zero = vec![V2::zeros(); v.u.len()];
                 let mut u = v.u.clone();
                 sp.solve(&zero, &mut u, &mut ws[i]);
                 v.u_rel = u;
-                step_branches[i] = Some(br);
             }
         }
         // 3. Contacts between the relaxed outlines.
@@ -505,7 +503,7 @@ impl Run<'_> {
             for (i, v) in st.vr.iter().enumerate() {
                 if rep.in_contact[i] {
                     slot[i] = solves.len();
-                    let br = step_branches[i].clone().unwrap_or_else(|| v.branches.clone());
+                    let br = v.branches.clone();
                     solves.push(VehicleSolve {
                         model: &models[i],
                         branches: br,
@@ -789,10 +787,8 @@ impl Run<'_> {
         // Vehicles that relaxed without new contact: the relaxed shape is their state now.
         for (i, v) in st.vr.iter_mut().enumerate() {
             if v.loaded && !rep.in_contact[i] {
-                if let Some(br) = &step_branches[i] {
-                    let sp = Springs { model: &models[i], branches: br };
-                    v.spring_work += sp.spring_energy(&v.u_rel) - energy_before[i];
-                }
+                let sp = Springs { model: &models[i], branches: &v.branches };
+                v.spring_work += sp.spring_energy(&v.u_rel) - energy_before[i];
                 v.u.copy_from_slice(&v.u_rel);
                 v.loaded = false;
             }
