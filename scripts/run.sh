@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# Sets up what is needed, builds Recontour and runs its main job: simulating an example scenario
-# with the RODM engine and printing the summary. Any other scenario: ./scripts/run.sh FILE.json
+# Sets up what is needed, builds the desktop app and starts it. On first start the case store is
+# created (recontour.sqlite in the platform's app-data folder, or $RECONTOUR_DB) with the vehicle
+# library and a demo case: the paper's rear-end crash test, set up and already run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 ./scripts/setup-system.sh
-scenario="${1:-examples/scenarios/oblique-offset.json}"
-cargo build --release --locked --bin recontour
-exec ./target/release/recontour simulate "$scenario" --out target/last-result.json
+./scripts/ui.sh
+cargo build --locked -p recontour-desktop --bin recontour-desktop
+exec ./target/debug/recontour-desktop "$@"

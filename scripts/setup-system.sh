@@ -3,9 +3,13 @@
 # already installed are left alone, and nothing is downloaded when everything is present.
 set -euo pipefail
 
-# Build tools for crates with C parts; Python's venv for the DXF writer the tests use (ezdxf).
-# (The desktop app adds its own packages here when it lands.)
-PACKAGES=(build-essential pkg-config python3 python3-venv)
+# Build tools for crates with C parts; Python's venv for the DXF writer the tests use (ezdxf);
+# WebKitGTK for the Tauri desktop app; WebKitWebDriver, Xvfb and a D-Bus session for driving the
+# app's real window in the end-to-end tests; ImageMagick's `import` to capture that window (WebKitGTK's
+# own WebDriver screenshot never returns under Xvfb here).
+PACKAGES=(build-essential pkg-config python3 python3-venv
+  libwebkit2gtk-4.1-dev librsvg2-dev file libssl-dev
+  webkit2gtk-driver xvfb xauth dbus-x11 imagemagick)
 
 missing=()
 for p in "${PACKAGES[@]}"; do

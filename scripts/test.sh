@@ -4,6 +4,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 ./scripts/setup-system.sh
+echo "== UI: npm packages from the lock file, unit tests (Vitest), build"
+./scripts/ui.sh
+(cd ui && npm test)
 echo "== test drawings (ezdxf)"
 ./scripts/dxf-fixtures.sh
 export RECONTOUR_DXF_FIXTURES="$PWD/target/dxf-fixtures"
@@ -22,4 +25,6 @@ else
 fi
 echo "== benchmarks compile (run them with: cargo bench -p recontour-engine)"
 cargo bench --workspace --locked --no-run
+echo "== end-to-end: the desktop app in its real window (tauri-driver, WebKitWebDriver, Xvfb)"
+./scripts/e2e.sh
 echo "all checks passed"

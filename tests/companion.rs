@@ -180,43 +180,9 @@ fn rodm_and_impulse_model_agree_on_delta_v() {
     frontal.vehicles[1].position = Position { x_m: 2.2, y_m: 0.0, heading_deg: 180.0 };
     for s in [frontal, oblique] {
         let r = run(&s);
-        let imp = r.impact.as_ref().expect("impact");
-        let t0 = imp.start_s;
-        let vehicles = s
-            .vehicles
-            .iter()
-            .map(|v| {
-                let d = v.vehicle.as_ref().expect("inline");
-                let dir = v.velocity.direction_deg.unwrap_or(v.position.heading_deg).to_radians();
-                let speed = v.velocity.speed_kmh / KMH;
-                ImpulseVehicle {
-                    id: v.id.clone(),
-                    mass_kg: d.mass_kg,
-                    yaw_inertia_kgm2: d.yaw_inertia_kgm2.expect("given"),
-                    // Where the vehicle is when contact begins (straight-line motion before it).
-                    position: Position {
-                        x_m: v.position.x_m + dir.cos() * speed * t0,
-                        y_m: v.position.y_m + dir.sin() * speed * t0,
-                        heading_deg: v.position.heading_deg,
-                    },
-                    velocity: v.velocity,
-                }
-            })
-            .collect();
-        let restitution = s.vehicles[0].vehicle.as_ref().and_then(|d| d.stiffness.front.restitution).expect("given");
-        let i = ImpulseInput {
-            format: impulse::IMPULSE_FORMAT.into(),
-            name: s.name.clone(),
-            vehicles,
-            impact: ImpactConfig {
-                point_m: imp.point_m.expect("point"),
-                plane_deg: imp.plane_deg.expect("plane"),
-                restitution,
-                friction: s.environment.vehicle_friction.expect("given"),
-            },
-            backward: None,
-        };
-        let ri = impulse::solve(&i).expect("solves");
+        // The app's own construction: positions and speeds when contact began, the RODM's impact
+        // point and plane, the scenario's restitution and inter-vehicle friction.
+        let ri = recontour_app::companion::impulse_check(&s, &r).expect("solves").result;
         for (a, b) in r.vehicles.iter().zip(&ri.vehicles) {
             let rel = (b.delta_v_kmh / a.delta_v_kmh - 1.0).abs();
             println!(

@@ -6,6 +6,10 @@
 
 use std::time::Instant;
 
+pub mod companion;
+pub mod demo;
+pub mod vehicles;
+
 use recontour_engine::{NoObserver, Observer, RunOptions, SimError};
 use recontour_store::{NewPhoto, NewRun, NewVehicle, PhotoImport, PhotoMeta, Run, ScenarioVersion, Store, StoreError};
 
@@ -106,6 +110,45 @@ pub async fn run_scenario(
     Ok(RunOutcome { run, scenario: version, new_version, result, resolved })
 }
 
+/// Checks a scenario as a run would — the format, every value, the library vehicles it names —
+/// without running it. Returns the problems (each naming its JSON path); none means it will run.
+pub async fn check_scenario(store: &Store, text: &str) -> Result<Vec<String>> {
+    let scenario = match recontour_engine::json::parse_scenario(text) {
+        Ok(s) => s,
+        Err(e) => return Ok(e.iter().map(|e| e.to_string()).collect()),
+    };
+    let library = store.library().await?;
+    Ok(match library.resolve(&scenario) {
+        Ok(resolved) => match recontour_engine::scenario::validate(&resolved) {
+            Ok(()) => Vec::new(),
+            Err(e) => e.iter().map(|e| e.to_string()).collect(),
+        },
+        Err(e) => e.iter().map(|e| e.to_string()).collect(),
+    })
+}
+
+/// A stored run as the app shows it: the record, the exact scenario simulated and the result.
+#[derive(Clone, Debug, serde::Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+pub struct RunView {
+    pub run: Run,
+    pub scenario: recontour_engine::Scenario,
+    pub result: recontour_engine::SimResult,
+}
+
+/// Reads a recorded run back.
+pub async fn run_view(store: &Store, run_uuid: &str) -> Result<RunView> {
+    let (run, scenario_json, result_json) = store.run_data(run_uuid).await?;
+    let bad = |what: &str, e: serde_json::Error| {
+        AppError::Input(vec![format!("run {run_uuid}: the stored {what} cannot be read by this version: {e}")])
+    };
+    Ok(RunView {
+        scenario: serde_json::from_str(&scenario_json).map_err(|e| bad("scenario", e))?,
+        result: serde_json::from_str(&result_json).map_err(|e| bad("result", e))?,
+        run,
+    })
+}
+
 /// [`run_scenario`] without progress reports.
 pub async fn run_scenario_quiet(store: &Store, case: &str, source: ScenarioSource<'_>) -> Result<RunOutcome> {
     run_scenario(store, case, source, &mut NoObserver).await
@@ -149,6 +192,7 @@ pub async fn add_photo(
 
 /// A library vehicle to add to a case.
 #[derive(Clone, Debug, Default, serde::Deserialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct LibraryVehicle {
     pub label: String,
     pub library_id: String,
@@ -165,14 +209,7 @@ pub struct LibraryVehicle {
 /// Adds a library vehicle to a case as a snapshot (with the case's overrides).
 pub async fn add_library_vehicle(store: &Store, case: &str, v: LibraryVehicle) -> Result<recontour_store::CaseVehicle> {
     let lib = store.library().await?;
-    let e = lib.get(&v.library_id).ok_or_else(|| {
-        let near = lib.near(&v.library_id);
-        AppError::Input(vec![format!(
-            "no vehicle '{}' in the library{}",
-            v.library_id,
-            if near.is_empty() { String::new() } else { format!("; did you mean {}?", near.join(", ")) }
-        )])
-    })?;
+    let e = lib.get(&v.library_id).ok_or_else(|| vehicles::not_in_library(&lib, &v.library_id))?;
     Ok(store
         .add_vehicle(
             case,

@@ -4,9 +4,10 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
+use recontour_app::AppError;
+use recontour_app::vehicles::{DxfRequest, build_dxf_vehicle};
 use recontour_engine::scenario::{StiffnessSet, VehicleDef};
-use recontour_vehicles::dxf_import::{self, ImportOptions, LengthUnit};
-use recontour_vehicles::from_drawing::{self, DrawingInfo, VehicleData};
+use recontour_vehicles::dxf_import::LengthUnit;
 use recontour_vehicles::outline::{self, Front};
 use recontour_vehicles::{Library, VehicleClass};
 
@@ -265,13 +266,6 @@ fn vehicle_arg(arg: &str, dirs: &[PathBuf]) -> Result<VehicleDef, Failure> {
 pub fn import_dxf(a: &ImportDxf) -> Result<(), Failure> {
     let name = a.dxf.display().to_string();
     let bytes = std::fs::read(&a.dxf).map_err(|e| Failure::input(format!("error: {name}: cannot read: {e}")))?;
-    let opts = ImportOptions {
-        layers: a.layer.clone(),
-        units: a.units,
-        join_tolerance_m: a.join_tolerance_mm / 1000.0,
-        ..ImportOptions::default()
-    };
-    let imported = dxf_import::import(&bytes, &name, &opts).map_err(|e| Failure::input(format!("error: {e}")))?;
     let template = a.template.as_deref().map(|t| vehicle_arg(t, &a.library)).transpose()?;
     let mut sources = std::collections::BTreeMap::new();
     for s in &a.source {
@@ -280,7 +274,12 @@ pub fn import_dxf(a: &ImportDxf) -> Result<(), Failure> {
         })?;
         sources.insert(k.trim().to_string(), v.trim().to_string());
     }
-    let data = VehicleData {
+    let req = DxfRequest {
+        layers: a.layer.clone(),
+        units: a.units.map(|u| u.name().to_string()),
+        front: Some(a.front.name().to_string()),
+        join_tolerance_mm: Some(a.join_tolerance_mm),
+        template: None,
         id: a.id.clone(),
         make: a.make.clone(),
         model: a.model.clone(),
@@ -296,10 +295,12 @@ pub fn import_dxf(a: &ImportDxf) -> Result<(), Failure> {
         stiffness: None,
         sources,
     };
-    let file = a.dxf.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or(name.clone());
     let tool = format!("recontour {}", env!("CARGO_PKG_VERSION"));
-    let built = from_drawing::build(&imported, &DrawingInfo { file, front: a.front }, template.as_ref(), &data, &tool)
-        .map_err(|e| Failure::input(e.iter().map(|e| format!("error: {name}: {e}")).collect::<Vec<_>>().join("\n")))?;
+    let built = build_dxf_vehicle(template.as_ref(), &bytes, &name, &req, &tool).map_err(|e| match e {
+        AppError::Input(m) => Failure::input(m.iter().map(|m| format!("error: {m}")).collect::<Vec<_>>().join("\n")),
+        e => Failure::other(format!("error: {e}")),
+    })?;
+    let imported = &built.report;
     let mut text = serde_json::to_string_pretty(&built.vehicle)
         .map_err(|e| Failure::other(format!("error: cannot encode the vehicle: {e}")))?;
     text.push('\n');
@@ -324,11 +325,8 @@ pub fn import_dxf(a: &ImportDxf) -> Result<(), Failure> {
         imported.other_loops,
         imported.open_chains
     );
-    for s in &imported.skipped {
-        say!("skipped {} {}: {}", s.count, s.entity, s.reason);
-    }
-    for w in imported.warnings.iter().chain(&built.notes) {
-        say!("note: {w}");
+    for m in &built.messages {
+        say!("{}", if m.starts_with("skipped ") { m.clone() } else { format!("note: {m}") });
     }
     say!("vehicle written to {}", a.out.display());
     Ok(())

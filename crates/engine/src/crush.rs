@@ -18,6 +18,7 @@ pub const CRUSH_RESULT_FORMAT: &str = "recontour-crush-result/1";
 const KMH: f64 = 3.6;
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct CrushInput {
     pub format: String,
@@ -31,6 +32,7 @@ pub struct CrushInput {
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct CrushVehicle {
     pub id: String,
@@ -47,6 +49,7 @@ pub struct CrushVehicle {
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct CrushResult {
     pub format: String,
     pub vehicles: Vec<CrushVehicleResult>,
@@ -58,6 +61,7 @@ pub struct CrushResult {
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct CrushVehicleResult {
     pub id: String,
     pub energy_j: f64,

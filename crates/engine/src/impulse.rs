@@ -29,6 +29,7 @@ pub const IMPULSE_RESULT_FORMAT: &str = "recontour-impulse-result/1";
 const KMH: f64 = 3.6;
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct ImpulseInput {
     pub format: String,
@@ -41,6 +42,7 @@ pub struct ImpulseInput {
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct ImpulseVehicle {
     pub id: String,
@@ -53,6 +55,7 @@ pub struct ImpulseVehicle {
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct ImpactConfig {
     /// Point of impact, global frame.
@@ -65,12 +68,14 @@ pub struct ImpactConfig {
 
 /// Backward mode: the post-impact motion of both vehicles.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct Backward {
     pub post_impact: Vec<Velocity>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct ImpulseResult {
     pub format: String,
     pub mode: String,
@@ -97,6 +102,7 @@ pub struct ImpulseResult {
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct ImpulseVehicleResult {
     pub id: String,
     pub vs_kmh: f64,
@@ -116,6 +122,7 @@ pub struct ImpulseVehicleResult {
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct BackwardResult {
     pub speeds_kmh: Vec<f64>,
     /// Largest difference between the forward solution and the given post-impact velocities

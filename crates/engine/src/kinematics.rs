@@ -22,6 +22,7 @@ pub fn point_velocity(v: V2, omega: f64, r: V2) -> V2 {
 
 /// The COCA of a vehicle at one instant, in its own frame.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct Coca {
     pub t_s: f64,
     /// Acceleration of the CG, vehicle frame, in g.

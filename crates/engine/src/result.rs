@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 pub const RESULT_FORMAT: &str = "recontour-result/1";
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct SimResult {
     pub format: String,
     pub engine: EngineInfo,
@@ -28,6 +29,7 @@ pub struct SimResult {
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct EngineInfo {
     pub name: String,
     pub version: String,
@@ -35,6 +37,7 @@ pub struct EngineInfo {
 
 /// Every setting that shaped the run, given or defaulted.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct Settings {
     pub time_step_ms: f64,
     pub max_time_s: f64,
@@ -63,6 +66,7 @@ pub struct Settings {
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct VehicleSettings {
     pub id: String,
     pub mass_kg: f64,
@@ -72,6 +76,7 @@ pub struct VehicleSettings {
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct ImpactSummary {
     pub start_s: f64,
     pub end_s: f64,
@@ -86,6 +91,7 @@ pub struct ImpactSummary {
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct VehicleResult {
     pub id: String,
     pub vs_kmh: f64,
@@ -130,6 +136,7 @@ pub struct VehicleResult {
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct Rest {
     pub x_m: f64,
     pub y_m: f64,
@@ -138,6 +145,7 @@ pub struct Rest {
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct RestError {
     pub distance_m: f64,
     pub dx_m: f64,
@@ -147,6 +155,7 @@ pub struct RestError {
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct ControlPointResult {
     pub name: String,
     /// Over the vehicle's first impact (from its first contact to its separation).
@@ -158,6 +167,7 @@ pub struct ControlPointResult {
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct Balances {
     /// Largest change of the vehicles' total linear momentum not explained by external (tyre,
     /// obstacle) impulses, over all steps, relative to `Σ m|v|` at the start.
@@ -176,6 +186,7 @@ pub struct Balances {
 }
 
 #[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct Diagnostics {
     pub steps: usize,
     pub contact_steps: usize,
@@ -198,6 +209,7 @@ pub struct Diagnostics {
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct History {
     pub t_s: Vec<f64>,
     pub vehicles: Vec<VehicleHistory>,
@@ -206,6 +218,7 @@ pub struct History {
 }
 
 #[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct VehicleHistory {
     pub x_m: Vec<f64>,
     pub y_m: Vec<f64>,
@@ -221,6 +234,7 @@ pub struct VehicleHistory {
 /// Speed, acceleration and delta-V (from the vehicle's first contact; zero before it) of a
 /// control point at every step.
 #[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct ControlPointHistory {
     pub name: String,
     pub speed_kmh: Vec<f64>,
@@ -229,6 +243,7 @@ pub struct ControlPointHistory {
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct Frame {
     pub t_s: f64,
     pub contours_m: Vec<Vec<[f64; 2]>>,

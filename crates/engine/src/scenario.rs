@@ -16,6 +16,7 @@ pub const SCENARIO_FORMAT: &str = "recontour-scenario/1";
 pub const VEHICLE_FORMAT: &str = "recontour-vehicle/1";
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
     pub format: String,
@@ -29,6 +30,7 @@ pub struct Scenario {
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct Environment {
     pub road_friction: f64,
@@ -40,6 +42,7 @@ pub struct Environment {
 
 /// Solver settings; every key is optional (defaults in [`crate::defaults`]).
 #[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct Solver {
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -60,6 +63,7 @@ pub struct Solver {
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioVehicle {
     pub id: String,
@@ -85,6 +89,7 @@ pub struct ScenarioVehicle {
 /// COCA options: the instant (default: the vehicle's peak acceleration in its first impact) and
 /// the acceleration levels of the circles (default 5, 10, 20, 30, 40, 60 g).
 #[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct CocaRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -94,6 +99,7 @@ pub struct CocaRequest {
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct Position {
     pub x_m: f64,
@@ -102,6 +108,7 @@ pub struct Position {
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct Velocity {
     pub speed_kmh: f64,
@@ -112,6 +119,7 @@ pub struct Velocity {
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq, PartialOrd, Ord)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(rename_all = "snake_case")]
 pub enum WheelId {
     FrontLeft,
@@ -135,6 +143,7 @@ impl WheelId {
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct WheelSetting {
     pub wheel: WheelId,
@@ -149,6 +158,7 @@ pub struct WheelSetting {
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct ControlPoint {
     pub name: String,
@@ -157,6 +167,7 @@ pub struct ControlPoint {
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct Measured {
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -167,6 +178,7 @@ pub struct Measured {
 
 /// An obstacle: rigid, of infinite mass, never deformed.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Obstacle {
     /// A wall along the segment `from → to`; the solid lies to the right of that direction.
@@ -192,6 +204,7 @@ pub enum Obstacle {
 
 /// `recontour-vehicle/1`.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct VehicleDef {
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -220,6 +233,7 @@ pub struct VehicleDef {
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct StiffnessSet {
     pub front: ZoneStiffness,
@@ -235,6 +249,7 @@ pub struct StiffnessSet {
 /// instead give a measured `load_curve` (extension), and may give its unloading slope directly
 /// (`unloading_n_per_m2`, extension) instead of a restitution.
 #[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct ZoneStiffness {
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -252,6 +267,7 @@ pub struct ZoneStiffness {
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct CurvePoint {
     pub crush_m: f64,
@@ -260,6 +276,7 @@ pub struct CurvePoint {
 
 /// Per-vehicle overrides on top of a library or inline vehicle; every key optional.
 #[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct Overrides {
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -273,6 +290,7 @@ pub struct Overrides {
 }
 
 #[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct StiffnessOverrides {
     #[serde(default, skip_serializing_if = "Option::is_none")]

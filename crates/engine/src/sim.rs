@@ -48,7 +48,8 @@ pub struct RunOptions {
 }
 
 /// Where a run is, reported after every step.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct Progress {
     pub step: usize,
     pub t_s: f64,

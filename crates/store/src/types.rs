@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 /// Where a case stands. `archived` cases are kept, read-only in the app, and left out of lists
 /// unless asked for.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(rename_all = "snake_case")]
 pub enum CaseStatus {
     #[default]
@@ -42,6 +43,7 @@ impl std::str::FromStr for CaseStatus {
 
 /// The facts of a case that the expert edits.
 #[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(deny_unknown_fields)]
 pub struct CaseFields {
     pub title: String,
@@ -65,6 +67,7 @@ pub struct CaseFields {
 }
 
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct Case {
     pub uuid: String,
     pub case_number: String,
@@ -76,6 +79,7 @@ pub struct Case {
 
 /// A line of the case list.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize, sqlx::FromRow)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct CaseSummary {
     pub uuid: String,
     pub case_number: String,
@@ -92,6 +96,7 @@ pub struct CaseSummary {
 /// Which cases to list. Text search matches any part of the number, title, client, place,
 /// references and notes, case-insensitively for ASCII letters.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct CaseFilter {
     pub search: Option<String>,
     pub status: Option<CaseStatus>,
@@ -106,6 +111,7 @@ pub struct CaseFilter {
 
 /// A vehicle of a case: a snapshot of the vehicle and this case's overrides.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct CaseVehicle {
     pub uuid: String,
     pub label: String,
@@ -121,6 +127,7 @@ pub struct CaseVehicle {
 
 /// A vehicle to add to a case.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct NewVehicle {
     pub label: String,
     pub vehicle: VehicleDef,
@@ -140,6 +147,7 @@ pub struct NewVehicle {
 
 /// What is known about a photo's pixels (from `recontour-photo`'s probe).
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct PhotoMeta {
     pub mime: String,
     pub width_px: u32,
@@ -163,6 +171,7 @@ pub struct NewPhoto<'a> {
 
 /// A photo as linked to a case.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct CasePhoto {
     pub uuid: String,
     pub sha256: String,
@@ -183,6 +192,7 @@ pub struct CasePhoto {
 
 /// The outcome of a photo import: the link, and whether the same bytes were already in the case.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct PhotoImport {
     pub photo: CasePhoto,
     pub already_in_case: bool,
@@ -190,6 +200,7 @@ pub struct PhotoImport {
 
 /// One version of a named scenario of a case.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize, sqlx::FromRow)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct ScenarioVersion {
     pub uuid: String,
     pub name: String,
@@ -211,6 +222,7 @@ pub struct NewRun {
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, sqlx::FromRow)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct Run {
     pub uuid: String,
     pub scenario_uuid: String,
@@ -225,6 +237,7 @@ pub struct Run {
 }
 
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize, sqlx::FromRow)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct Report {
     pub uuid: String,
     pub run_uuid: Option<String>,
@@ -237,6 +250,7 @@ pub struct Report {
 /// One entry of the audit log. `source` is the database it was written in: this one, or the one
 /// an imported archive came from.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct AuditEntry {
     pub source: String,
     pub seq: i64,
@@ -253,6 +267,7 @@ pub struct AuditEntry {
 
 /// Everything about one case, for the case page.
 #[derive(Clone, Debug, PartialEq, Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct CaseDetail {
     pub case: Case,
     pub vehicles: Vec<CaseVehicle>,

@@ -41,6 +41,7 @@ const VEHICLE_WIDTH_M: (f64, f64) = (0.4, 3.5);
 
 /// A length unit of a drawing.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(rename_all = "lowercase")]
 pub enum LengthUnit {
     Mm,
@@ -126,6 +127,7 @@ impl Default for ImportOptions {
 
 /// Where the unit came from, for the import report.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(rename_all = "snake_case")]
 pub enum UnitsFrom {
     Option,
@@ -136,6 +138,7 @@ pub enum UnitsFrom {
 
 /// Entities not used, grouped by type and reason.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct Skipped {
     pub entity: String,
     pub reason: String,
@@ -144,6 +147,7 @@ pub struct Skipped {
 
 /// A successful import: the outer outline in metres in the drawing's own axes, and the report.
 #[derive(Clone, Debug, Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct Imported {
     /// Counter-clockwise, without a closing copy of the first point, metres.
     pub outline_m: Vec<[f64; 2]>,

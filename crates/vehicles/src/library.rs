@@ -24,6 +24,7 @@ const SHIPPED: &[(&str, &[u8])] = include!(concat!(env!("OUT_DIR"), "/shipped.rs
 
 /// Where a library vehicle comes from.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 #[serde(rename_all = "snake_case", tag = "kind")]
 pub enum Origin {
     /// Shipped with this build, from `vehicle_library/<file>`.
@@ -34,6 +35,7 @@ pub enum Origin {
 
 /// One vehicle of the library.
 #[derive(Clone, Debug, serde::Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct Entry {
     pub vehicle: VehicleDef,
     pub origin: Origin,

@@ -1,0 +1,324 @@
+//! End-to-end tests of the built app in its real window: tauri-driver drives WebKitWebDriver,
+//! which drives the app's WebKitGTK webview, under Xvfb. `scripts/e2e.sh` builds the app and the
+//! `recontour` command and runs these (`--ignored`): they need a display and the built binaries.
+//!
+//! The test walks through what an expert does and saves a screenshot of every main screen under
+//! `target/e2e-screens/`, failing when one is blank.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use fantoccini::{Client, ClientBuilder, Locator, elements::Element};
+use serde_json::{Value, json};
+
+type E = Box<dyn std::error::Error>;
+
+fn env_path(key: &str) -> PathBuf {
+    PathBuf::from(std::env::var_os(key).unwrap_or_else(|| panic!("{key} is not set; run scripts/e2e.sh")))
+}
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// tauri-driver, killed when the test ends.
+struct Driver(Child);
+
+impl Drop for Driver {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn start_driver(db: &Path, port: u16) -> Driver {
+    let child = Command::new(std::env::var("TAURI_DRIVER").unwrap_or_else(|_| "tauri-driver".into()))
+        .args(["--port", &port.to_string(), "--native-driver", "/usr/bin/WebKitWebDriver"])
+        // The app tauri-driver starts inherits this environment: its own database.
+        .env("RECONTOUR_DB", db)
+        .env("RECONTOUR_ACTOR", "e2e")
+        .stdout(Stdio::null())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .expect("tauri-driver (cargo install tauri-driver --locked)");
+    let until = Instant::now() + Duration::from_secs(20);
+    while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
+        assert!(Instant::now() < until, "tauri-driver did not listen on port {port}");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    Driver(child)
+}
+
+async fn connect(app: &Path, port: u16) -> Result<Client, E> {
+    let mut caps = serde_json::Map::new();
+    caps.insert("tauri:options".into(), json!({ "application": app }));
+    Ok(ClientBuilder::native().capabilities(caps).connect(&format!("http://127.0.0.1:{port}")).await?)
+}
+
+async fn find(c: &Client, css: &str) -> Result<Element, E> {
+    Ok(c.wait().at_most(Duration::from_secs(20)).for_element(Locator::Css(css)).await?)
+}
+
+async fn click(c: &Client, css: &str) -> Result<(), E> {
+    find(c, css).await?.click().await?;
+    Ok(())
+}
+
+/// Replaces an input's text and commits it the way a user does: select what is there, type over
+/// it, press Enter. (WebDriver's clear does not reach the UI's state, a user never does that.)
+async fn type_into(c: &Client, css: &str, text: &str) -> Result<(), E> {
+    let e = find(c, css).await?;
+    c.execute("arguments[0].focus(); arguments[0].select();", vec![serde_json::to_value(&e)?]).await?;
+    e.send_keys(&format!("{text}\u{E007}")).await?;
+    Ok(())
+}
+
+async fn wait_for<F, Fut>(what: &str, mut f: F) -> Result<(), E>
+where
+    F: FnMut() -> Fut,
+    Fut: std::future::Future<Output = Result<bool, E>>,
+{
+    let until = Instant::now() + Duration::from_secs(30);
+    loop {
+        if f().await.unwrap_or(false) {
+            return Ok(());
+        }
+        if Instant::now() > until {
+            return Err(format!("timed out waiting for {what}").into());
+        }
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+}
+
+/// Saves the screen as `target/e2e-screens/<name>.png` and fails if it is blank: fewer than 8
+/// distinct colours, or nearly every pixel one colour. The X display is captured with ImageMagick's
+/// `import`, because WebKitWebDriver's own screenshot command never returns under Xvfb here.
+async fn screenshot(c: &Client, name: &str) -> Result<(), E> {
+    // Let the last change paint.
+    c.execute("return new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))", vec![]).await?;
+    let dir = repo().join("target/e2e-screens");
+    std::fs::create_dir_all(&dir)?;
+    let file = dir.join(format!("{name}.png"));
+    let status = Command::new("import").args(["-window", "root"]).arg(&file).status()?;
+    assert!(status.success(), "import could not capture the screen for {name}");
+    let img = image::open(&file)?.to_rgb8();
+    let mut counts = std::collections::HashMap::new();
+    for p in img.pixels() {
+        *counts.entry(p.0).or_insert(0usize) += 1;
+    }
+    let total = (img.width() * img.height()) as usize;
+    let top = counts.values().copied().max().unwrap_or(0);
+    assert!(
+        counts.len() >= 8 && (top as f64) < 0.98 * total as f64,
+        "screenshot {name} is blank: {} colours, the commonest covers {:.1} %",
+        counts.len(),
+        100.0 * top as f64 / total as f64
+    );
+    Ok(())
+}
+
+async fn attr(c: &Client, css: &str, name: &str) -> Result<String, E> {
+    Ok(find(c, css).await?.attr(name).await?.unwrap_or_default())
+}
+
+/// The scenario the test types into the scene, as a file for `recontour simulate`.
+fn typed_scenario() -> Value {
+    json!({
+        "format": "recontour-scenario/1",
+        "name": "scene",
+        "environment": { "road_friction": 0.7 },
+        "vehicles": [
+            { "id": "golf", "library": "vw-golf-2012",
+              "position": { "x_m": 0.0, "y_m": 0.0, "heading_deg": 0.0 },
+              "velocity": { "speed_kmh": 50.0 } },
+            { "id": "passat", "library": "vw-passat-2015",
+              "position": { "x_m": 5.2, "y_m": 0.8, "heading_deg": 180.0 },
+              "velocity": { "speed_kmh": 40.0 } }
+        ]
+    })
+}
+
+fn simulate_with_cli(scenario: &Value, dir: &Path) -> Value {
+    let input = dir.join("scenario.json");
+    let out = dir.join("result.json");
+    std::fs::write(&input, serde_json::to_string_pretty(scenario).expect("json")).expect("write");
+    let status = Command::new(env_path("RECONTOUR_CLI"))
+        .args(["simulate"])
+        .arg(&input)
+        .arg("--out")
+        .arg(&out)
+        .stdout(Stdio::null())
+        .status()
+        .expect("recontour");
+    assert!(status.success(), "recontour simulate failed");
+    serde_json::from_str(&std::fs::read_to_string(out).expect("result")).expect("result json")
+}
+
+#[tokio::test(flavor = "current_thread")]
+#[ignore = "needs the built app, tauri-driver and a display: run scripts/e2e.sh"]
+async fn an_expert_sets_up_runs_and_reads_a_case() -> Result<(), E> {
+    let app = env_path("RECONTOUR_E2E_APP");
+    let tmp = tempfile::tempdir()?;
+    let db = tmp.path().join("e2e.sqlite");
+    let port = 4444;
+    let _driver = start_driver(&db, port);
+
+    // First start: a fresh database, the demo case already there.
+    let started = Instant::now();
+    let c = connect(&app, port).await?;
+    let result = async {
+        find(&c, "#app-ready").await?;
+        println!("cold start to an interactive case list: {:.2} s", started.elapsed().as_secs_f64());
+        walk(&c, tmp.path()).await
+    }
+    .await;
+    if result.is_err() {
+        // What the window showed, for the failure report.
+        let _ = screenshot(&c, "zz-failure").await;
+        if let Ok(html) = c.source().await {
+            let _ = std::fs::write(repo().join("target/e2e-screens/zz-failure.html"), html);
+        }
+    }
+    c.close().await?;
+    result
+}
+
+async fn walk(c: &Client, tmp: &Path) -> Result<(), E> {
+    let demo = r#"tr[data-case="DEMO-2019-001"]"#;
+    find(c, demo).await?;
+    screenshot(c, "01-case-list").await?;
+
+    // The demo case: its run is there; play the animation.
+    click(c, &format!("{demo} td")).await?;
+    find(c, r#"#case-page[data-case="DEMO-2019-001"]"#).await?;
+    screenshot(c, "02-demo-case").await?;
+    click(c, "#tab-results").await?;
+    find(c, "#results-table").await?;
+    let t0 = find(c, "#anim-time").await?.text().await?;
+    click(c, "#anim-play").await?;
+    tokio::time::sleep(Duration::from_millis(800)).await;
+    let t1 = find(c, "#anim-time").await?.text().await?;
+    assert_ne!(t0, t1, "the animation's time did not move after Play");
+    let v: String = find(c, "#anim-slider").await?.prop("value").await?.unwrap_or_default();
+    assert!(v.parse::<f64>().unwrap_or(0.0) > 0.0, "the slider stayed at {v}");
+    screenshot(c, "03-demo-results").await?;
+
+    // Running the demo case again: the time from Run to its results on screen.
+    click(c, "#tab-scene").await?;
+    let before = find(c, "#tab-results").await?.text().await?;
+    let t = Instant::now();
+    click(c, "#run-button").await?;
+    wait_for("the demo run's results", || async {
+        Ok(find(c, "#tab-results").await?.text().await? != before
+            && c.find(Locator::Css("#results-table")).await.is_ok())
+    })
+    .await?;
+    println!("demo case: Run to results on screen {:.0} ms", t.elapsed().as_secs_f64() * 1000.0);
+
+    // A new case.
+    click(c, "#nav-cases").await?;
+    click(c, "#new-case").await?;
+    type_into(c, "#case-number", "E2E-2026-007").await?;
+    type_into(c, "#case-title", "Frontal offset, Golf and Passat").await?;
+    type_into(c, "#case-client", "Example Insurance").await?;
+    click(c, "#case-save").await?;
+    let row = r#"tr[data-case="E2E-2026-007"]"#;
+    find(c, row).await?;
+    click(c, &format!("{row} td")).await?;
+    find(c, r#"#case-page[data-case="E2E-2026-007"]"#).await?;
+
+    // Two library vehicles.
+    click(c, "#tab-vehicles").await?;
+    for (label, id) in [("golf", "vw-golf-2012"), ("passat", "vw-passat-2015")] {
+        type_into(c, "#add-vehicle-id", id).await?;
+        type_into(c, "#add-vehicle-label", label).await?;
+        click(c, "#add-vehicle-submit").await?;
+        find(c, &format!(r#"#case-vehicles tr[data-vehicle="{label}"]"#)).await?;
+    }
+    screenshot(c, "04-case-vehicles").await?;
+
+    // Place them and set the speeds by typing, as in `typed_scenario`.
+    click(c, "#tab-scene").await?;
+    find(c, "#scene-svg").await?;
+    click(c, "#add-to-scene-golf").await?;
+    click(c, "#add-to-scene-passat").await?;
+    let s = typed_scenario();
+    for v in s["vehicles"].as_array().expect("vehicles") {
+        let panel = format!(r#"div[data-vehicle-panel="{}"]"#, v["id"].as_str().expect("id"));
+        for (name, value) in [
+            ("x_m", &v["position"]["x_m"]),
+            ("y_m", &v["position"]["y_m"]),
+            ("heading_deg", &v["position"]["heading_deg"]),
+            ("speed_kmh", &v["velocity"]["speed_kmh"]),
+        ] {
+            type_into(c, &format!("{panel} input[name={name}]"), &value.to_string()).await?;
+        }
+    }
+    type_into(c, "#road-friction", "0.7").await?;
+
+    // An invalid value gets a message naming the field and its unit, and is not taken.
+    let speed = r#"div[data-vehicle-panel="golf"] input[name=speed_kmh]"#;
+    type_into(c, speed, "fast").await?;
+    let msg = find(c, r#"div[data-vehicle-panel="golf"] .field-error"#).await?.text().await?;
+    assert!(msg.to_lowercase().contains("km/h"), "the message for a bad speed was: {msg}");
+    screenshot(c, "05-invalid-speed").await?;
+    type_into(c, speed, "50").await?;
+    screenshot(c, "06-scene").await?;
+
+    // Run, and read the results table.
+    let t = Instant::now();
+    click(c, "#run-button").await?;
+    find(c, "#results-table").await?;
+    println!("Run to results on screen: {:.0} ms (this scenario)", t.elapsed().as_secs_f64() * 1000.0);
+    screenshot(c, "07-results").await?;
+    let expected = simulate_with_cli(&s, tmp);
+    for v in expected["vehicles"].as_array().expect("vehicles") {
+        let id = v["id"].as_str().expect("id");
+        let cell = format!(r#"#results-table tr[data-vehicle="{id}"] td[data-col="delta_v_kmh"]"#);
+        let want = v["delta_v_kmh"].as_f64().expect("delta-V");
+        let shown: f64 = attr(c, &cell, "data-value").await?.parse()?;
+        assert!(
+            (shown - want).abs() <= 1e-9 * want.abs().max(1.0),
+            "{id}: delta-V shown {shown}, simulate gives {want}"
+        );
+        let text = find(c, &cell).await?.text().await?;
+        assert_eq!(text.trim(), format!("{want:.1}"), "{id}: delta-V text");
+        println!("{id}: delta-V {text} km/h in the app, {want:.4} from recontour simulate");
+    }
+
+    // The impulse model at the same impact, beside the RODM.
+    click(c, "#impulse-run").await?;
+    for v in expected["vehicles"].as_array().expect("vehicles") {
+        let id = v["id"].as_str().expect("id");
+        let cell = format!(r#"#impulse-table tr[data-vehicle="{id}"] td[data-col="delta_v_kmh"]"#);
+        let dv: f64 = attr(c, &cell, "data-value").await?.parse()?;
+        let rodm = v["delta_v_kmh"].as_f64().expect("delta-V");
+        println!("{id}: impulse model delta-V {dv:.2} km/h against the RODM's {rodm:.2}");
+        assert!(dv.is_finite() && dv > 0.0, "{id}: impulse delta-V {dv}");
+    }
+    screenshot(c, "07b-impulse-check").await?;
+
+    // Import a DXF drawing as a vehicle and find it in the library.
+    click(c, "#nav-library").await?;
+    find(c, "#screen-library").await?;
+    let dxf = std::fs::canonicalize(env_path("RECONTOUR_DXF_FIXTURES").join("lwpolyline_R2018.dxf"))?;
+    find(c, "#dxf-file").await?.send_keys(&dxf.display().to_string()).await?;
+    type_into(c, "#dxf-template", "vw-golf-2012").await?;
+    type_into(c, "#dxf-id", "e2e-drawn-car").await?;
+    type_into(c, "#dxf-make", "Drawn").await?;
+    type_into(c, "#dxf-model", "Car").await?;
+    click(c, "#dxf-preview").await?;
+    find(c, "#dxf-preview-svg").await?;
+    screenshot(c, "08-dxf-preview").await?;
+    click(c, "#dxf-save").await?;
+    type_into(c, "#library-search", "e2e-drawn").await?;
+    wait_for("the search to leave only the imported vehicle", || async {
+        Ok(c.find_all(Locator::Css("#library-list tr[data-vehicle-id]")).await?.len() == 1)
+    })
+    .await?;
+    click(c, r#"#library-list tr[data-vehicle-id="e2e-drawn-car"] td"#).await?;
+    find(c, "#contour-svg").await?;
+    screenshot(c, "09-library-vehicle").await?;
+    Ok(())
+}

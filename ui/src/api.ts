@@ -1,0 +1,63 @@
+// Every IPC call of the app, typed. Nothing else calls `invoke`.
+
+import { Channel, invoke } from '@tauri-apps/api/core';
+import type { AppInfo } from './bindings/AppInfo';
+import type { Case } from './bindings/Case';
+import type { CaseDetail } from './bindings/CaseDetail';
+import type { CaseFields } from './bindings/CaseFields';
+import type { CaseFilter } from './bindings/CaseFilter';
+import type { CaseSummary } from './bindings/CaseSummary';
+import type { CaseVehicle } from './bindings/CaseVehicle';
+import type { DxfRequest } from './bindings/DxfRequest';
+import type { DxfVehicle } from './bindings/DxfVehicle';
+import type { ImpulseCheck } from './bindings/ImpulseCheck';
+import type { LibraryItem } from './bindings/LibraryItem';
+import type { LibraryVehicle } from './bindings/LibraryVehicle';
+import type { LibraryVehicleView } from './bindings/LibraryVehicleView';
+import type { PhotoImport } from './bindings/PhotoImport';
+import type { Progress } from './bindings/Progress';
+import type { RunView } from './bindings/RunView';
+import type { UiError } from './bindings/UiError';
+import type { VehicleDef } from './bindings/VehicleDef';
+
+/** Any rejection as a `UiError` (the commands reject with one; anything else is a fault). */
+export function toUiError(e: unknown): UiError {
+  if (e && typeof e === 'object' && Array.isArray((e as UiError).messages)) return e as UiError;
+  return { kind: 'internal', messages: [e instanceof Error ? e.message : String(e)] };
+}
+
+async function call<T>(cmd: string, args?: Record<string, unknown>): Promise<T> {
+  try {
+    return await invoke<T>(cmd, args);
+  } catch (e) {
+    throw toUiError(e);
+  }
+}
+
+export const appInfo = () => call<AppInfo>('app_info');
+export const listCases = (filter: CaseFilter) => call<CaseSummary[]>('list_cases', { filter });
+export const getCase = (case_number: string) => call<CaseDetail>('get_case', { case_number });
+export const createCase = (case_number: string, fields: CaseFields) => call<Case>('create_case', { case_number, fields });
+export const updateCase = (case_number: string, fields: CaseFields) => call<Case>('update_case', { case_number, fields });
+export const archiveCase = (case_number: string) => call<Case>('archive_case', { case_number });
+export const addCaseVehicle = (case_number: string, vehicle: LibraryVehicle) =>
+  call<CaseVehicle>('add_case_vehicle', { case_number, vehicle });
+export const addPhoto = (case_number: string, bytes: Uint8Array, file_name: string, caption: string) =>
+  call<PhotoImport>('add_photo', { case_number, bytes: Array.from(bytes), file_name, caption });
+export const library = (query: string) => call<LibraryItem[]>('library', { query });
+export const libraryVehicle = (id: string) => call<LibraryVehicleView>('library_vehicle', { id });
+export const saveUserVehicle = (vehicle: VehicleDef) => call<LibraryVehicleView>('save_user_vehicle', { vehicle });
+export const importDxf = (bytes: Uint8Array, file_name: string, request: DxfRequest, save: boolean) =>
+  call<DxfVehicle>('import_dxf', { bytes: Array.from(bytes), file_name, request, save });
+export const checkScenario = (scenario_json: string) => call<string[]>('check_scenario', { scenario_json });
+export const scenarioJson = (case_number: string, name: string, version: number | null) =>
+  call<string>('scenario_json', { case_number, name, version });
+export const cancelRun = () => call<void>('cancel_run');
+export const getRun = (run_uuid: string) => call<RunView>('get_run', { run_uuid });
+export const impulseCheck = (run_uuid: string) => call<ImpulseCheck>('impulse_check', { run_uuid });
+
+export function runScenario(case_number: string, scenario_json: string, onProgress: (p: Progress) => void) {
+  const on_progress = new Channel<Progress>();
+  on_progress.onmessage = onProgress;
+  return call<RunView>('run_scenario', { case_number, scenario_json, on_progress });
+}
