@@ -148,17 +148,18 @@ async fn scenario_json(
     Ok(state.store.scenario_json(&case_number, &name, version).await?.1)
 }
 
-/// Forwards progress to the window at most every 50 ms and stops when `cancel_run` was called.
+/// Forwards progress to the window (the first step, then at most every 50 ms) and stops when
+/// `cancel_run` was called.
 struct ChannelObserver {
     channel: Channel<Progress>,
     cancel: std::sync::Arc<std::sync::atomic::AtomicBool>,
-    last: Instant,
+    last: Option<Instant>,
 }
 
 impl Observer for ChannelObserver {
     fn progress(&mut self, p: &Progress) -> bool {
-        if self.last.elapsed() >= Duration::from_millis(50) {
-            self.last = Instant::now();
+        if self.last.is_none_or(|t| t.elapsed() >= Duration::from_millis(50)) {
+            self.last = Some(Instant::now());
             // A closed window cannot take progress; the run goes on and is recorded.
             let _ = self.channel.send(*p);
         }
@@ -176,7 +177,7 @@ async fn run_scenario(
 ) -> Res<RunView> {
     state.cancel.store(false, Ordering::Relaxed);
     let store = state.store.clone();
-    let mut observer = ChannelObserver { channel: on_progress, cancel: state.cancel.clone(), last: Instant::now() };
+    let mut observer = ChannelObserver { channel: on_progress, cancel: state.cancel.clone(), last: None };
     let outcome = tauri::async_runtime::spawn_blocking(move || {
         tauri::async_runtime::block_on(recontour_app::run_scenario(
             &store,

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+use fantoccini::actions::{InputSource, MOUSE_BUTTON_LEFT, MouseActions, PointerAction};
 use fantoccini::{Client, ClientBuilder, Locator, elements::Element};
 use serde_json::{Value, json};
 
@@ -34,7 +35,8 @@ impl Drop for Driver {
 
 fn start_driver(db: &Path, port: u16) -> Driver {
     let child = Command::new(std::env::var("TAURI_DRIVER").unwrap_or_else(|_| "tauri-driver".into()))
-        .args(["--port", &port.to_string(), "--native-driver", "/usr/bin/WebKitWebDriver"])
+        .args(["--port", &port.to_string(), "--native-port", &(port + 1).to_string()])
+        .args(["--native-driver", "/usr/bin/WebKitWebDriver"])
         // The app tauri-driver starts inherits this environment: its own database.
         .env("RECONTOUR_DB", db)
         .env("RECONTOUR_ACTOR", "e2e")
@@ -60,8 +62,11 @@ async fn find(c: &Client, css: &str) -> Result<Element, E> {
     Ok(c.wait().at_most(Duration::from_secs(20)).for_element(Locator::Css(css)).await?)
 }
 
+/// Scrolls the element into the middle of its scrolling panel, as a user would, and clicks it.
 async fn click(c: &Client, css: &str) -> Result<(), E> {
-    find(c, css).await?.click().await?;
+    let e = find(c, css).await?;
+    c.execute("arguments[0].scrollIntoView({block: 'center'});", vec![serde_json::to_value(&e)?]).await?;
+    e.click().await?;
     Ok(())
 }
 
@@ -161,7 +166,8 @@ async fn an_expert_sets_up_runs_and_reads_a_case() -> Result<(), E> {
     let app = env_path("RECONTOUR_E2E_APP");
     let tmp = tempfile::tempdir()?;
     let db = tmp.path().join("e2e.sqlite");
-    let port = 4444;
+    // Another port (and the next one for WebKitWebDriver) when 4444 is taken.
+    let port: u16 = std::env::var("RECONTOUR_E2E_PORT").ok().and_then(|p| p.parse().ok()).unwrap_or(4444);
     let _driver = start_driver(&db, port);
 
     // First start: a fresh database, the demo case already there.
@@ -271,6 +277,11 @@ async fn walk(c: &Client, tmp: &Path) -> Result<(), E> {
     click(c, "#run-button").await?;
     find(c, "#results-table").await?;
     println!("Run to results on screen: {:.0} ms (this scenario)", t.elapsed().as_secs_f64() * 1000.0);
+    click(c, "#tab-scene").await?;
+    let progress =
+        c.execute("return document.querySelector('#run-progress').value;", vec![]).await?.as_f64().unwrap_or(0.0);
+    assert!(progress > 0.0, "the run reported no progress to the window");
+    click(c, "#tab-results").await?;
     screenshot(c, "07-results").await?;
     let expected = simulate_with_cli(&s, tmp);
     for v in expected["vehicles"].as_array().expect("vehicles") {
@@ -298,6 +309,51 @@ async fn walk(c: &Client, tmp: &Path) -> Result<(), E> {
         assert!(dv.is_finite() && dv > 0.0, "{id}: impulse delta-V {dv}");
     }
     screenshot(c, "07b-impulse-check").await?;
+
+    // A third vehicle, then a drag in the scene: the longest frame while the pointer moves.
+    click(c, "#tab-vehicles").await?;
+    type_into(c, "#add-vehicle-id", "vw-polo-2009").await?;
+    type_into(c, "#add-vehicle-label", "polo").await?;
+    click(c, "#add-vehicle-submit").await?;
+    find(c, r#"#case-vehicles tr[data-vehicle="polo"]"#).await?;
+    click(c, "#tab-scene").await?;
+    click(c, "#add-to-scene-polo").await?;
+    // The pointer goes to the golf's middle, given relative to the scene's centre (WebDriver
+    // does not point at SVG groups directly).
+    find(c, r#"#scene-svg g[data-vehicle="golf"]"#).await?;
+    let offset: Vec<f64> = serde_json::from_value(
+        c.execute(
+            "const s = document.querySelector('#scene-svg').getBoundingClientRect(); \
+             const g = document.querySelector('#scene-svg g[data-vehicle=\"golf\"]').getBoundingClientRect(); \
+             return [g.x + g.width / 2 - (s.x + s.width / 2), g.y + g.height / 2 - (s.y + s.height / 2)];",
+            vec![],
+        )
+        .await?,
+    )?;
+    let scene = find(c, "#scene-svg").await?;
+    c.execute(
+        "window.__frames = []; window.__stop = false; \
+         const f = (t) => { window.__frames.push(t); if (!window.__stop) requestAnimationFrame(f); }; \
+         requestAnimationFrame(f);",
+        vec![],
+    )
+    .await?;
+    let mut mouse = MouseActions::new("mouse".into())
+        .then(PointerAction::MoveToElement { element: scene, duration: None, x: offset[0], y: offset[1] })
+        .then(PointerAction::Down { button: MOUSE_BUTTON_LEFT });
+    for _ in 0..60 {
+        mouse = mouse.then(PointerAction::MoveBy { duration: Some(Duration::from_millis(16)), x: 2.0, y: 1.0 });
+    }
+    mouse = mouse.then(PointerAction::Up { button: MOUSE_BUTTON_LEFT });
+    c.perform_actions(mouse).await?;
+    let frames: Vec<f64> =
+        serde_json::from_value(c.execute("window.__stop = true; return window.__frames;", vec![]).await?)?;
+    let worst = frames.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
+    println!("dragging a vehicle among three: {} frames, longest {worst:.1} ms", frames.len());
+    let x: String =
+        find(c, r#"div[data-vehicle-panel="golf"] input[name=x_m]"#).await?.prop("value").await?.unwrap_or_default();
+    assert!(x.parse::<f64>().is_ok_and(|x| x > 0.5), "the dragged vehicle's x is {x} m, expected it moved right");
+    screenshot(c, "06b-scene-three-vehicles").await?;
 
     // Import a DXF drawing as a vehicle and find it in the library.
     click(c, "#nav-library").await?;
