@@ -201,11 +201,10 @@ async fn get_run(state: State<'_, AppState>, run_uuid: String) -> Res<RunView> {
     Ok(recontour_app::run_view(&state.store, &run_uuid).await?)
 }
 
-/// The impulse–momentum model at a recorded RODM run's impact (recomputed, not recorded).
+/// The impulse–momentum model at a recorded RODM run's impact, recorded as a run of the case.
 #[tauri::command(rename_all = "snake_case")]
-async fn impulse_check(state: State<'_, AppState>, run_uuid: String) -> Res<ImpulseCheck> {
-    let view = recontour_app::run_view(&state.store, &run_uuid).await?;
-    Ok(recontour_app::companion::impulse_check(&view.scenario, &view.result)?)
+async fn impulse_check(state: State<'_, AppState>, case_number: String, run_uuid: String) -> Res<ImpulseCheck> {
+    Ok(recontour_app::companion::record_impulse_check(&state.store, &case_number, &run_uuid).await?)
 }
 
 pub fn handler() -> impl Fn(tauri::ipc::Invoke) -> bool + Send + Sync + 'static {

@@ -308,6 +308,7 @@ async fn walk(c: &Client, tmp: &Path) -> Result<(), E> {
         println!("{id}: impulse model delta-V {dv:.2} km/h against the RODM's {rodm:.2}");
         assert!(dv.is_finite() && dv > 0.0, "{id}: impulse delta-V {dv}");
     }
+    find(c, r#"#run-list tr[data-model="impulse"]"#).await?;
     screenshot(c, "07b-impulse-check").await?;
 
     // A third vehicle, then a drag in the scene: the longest frame while the pointer moves.

@@ -43,8 +43,8 @@ export function CasePage({ number, onBack }: { number: string; onBack: () => voi
   // The results tab opens on the newest run when none is chosen yet.
   useEffect(() => {
     if (tab === 'results' && !run && detail && detail.runs.length > 0) {
-      const newest = [...detail.runs].sort((a, b) => b.created_at.localeCompare(a.created_at))[0];
-      openRun(newest.uuid);
+      const newest = [...detail.runs].filter((r) => r.model === 'rodm').sort((a, b) => b.created_at.localeCompare(a.created_at))[0];
+      if (newest) openRun(newest.uuid);
     }
   }, [tab, detail]);
 
@@ -102,7 +102,7 @@ export function CasePage({ number, onBack }: { number: string; onBack: () => voi
             }}
           />
         </div>
-        {tab === 'results' && <ResultsTab detail={detail} run={run} onOpen={openRun} />}
+        {tab === 'results' && <ResultsTab detail={detail} run={run} onOpen={openRun} onChanged={reload} />}
         {tab === 'photos' && <PhotosTab detail={detail} onChanged={reload} />}
         {tab === 'audit' && <AuditTab detail={detail} />}
       </div>

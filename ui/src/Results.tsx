@@ -13,7 +13,17 @@ import { bounds, fitView, vehicleToWorld, type Pt } from './geometry';
 import { TimePlot, type Series } from './Plot';
 import { fixed1, fmt, jToKj } from './units';
 
-export function ResultsTab({ detail, run, onOpen }: { detail: CaseDetail; run: RunView | null; onOpen: (uuid: string) => void }) {
+export function ResultsTab({
+  detail,
+  run,
+  onOpen,
+  onChanged,
+}: {
+  detail: CaseDetail;
+  run: RunView | null;
+  onOpen: (uuid: string) => void;
+  onChanged: () => void;
+}) {
   const runs = [...detail.runs].sort((a, b) => b.created_at.localeCompare(a.created_at));
   const [other, setOther] = useState<RunView | null>(null);
   return (
@@ -34,7 +44,15 @@ export function ResultsTab({ detail, run, onOpen }: { detail: CaseDetail; run: R
           </thead>
           <tbody>
             {runs.map((r) => (
-              <tr key={r.uuid} data-run={r.uuid} class={run?.run.uuid === r.uuid ? 'current' : ''} onClick={() => onOpen(r.uuid)}>
+              <tr
+                key={r.uuid}
+                data-run={r.uuid}
+                data-model={r.model}
+                class={run?.run.uuid === r.uuid ? 'current' : ''}
+                // An impulse check is shown with the RODM run it checks, not opened on its own.
+                onClick={() => r.model === 'rodm' && onOpen(r.uuid)}
+                title={r.model === 'rodm' ? 'Open this run' : 'Impulse-model check: its numbers are shown under the RODM run it checks'}
+              >
                 <td class="mono">{r.uuid.slice(0, 8)}</td>
                 <td>{shortTime(r.created_at)}</td>
                 <td>{r.scenario_name}</td>
@@ -43,7 +61,7 @@ export function ResultsTab({ detail, run, onOpen }: { detail: CaseDetail; run: R
                 <td>{r.engine_version}</td>
                 <td class="num">{fmt(r.duration_ms / 1000, 2)}</td>
                 <td>
-                  {run && run.run.uuid !== r.uuid && (
+                  {run && run.run.uuid !== r.uuid && r.model === 'rodm' && (
                     <button
                       class="link small"
                       onClick={async (e) => {
@@ -62,7 +80,7 @@ export function ResultsTab({ detail, run, onOpen }: { detail: CaseDetail; run: R
         </table>
         {runs.length === 0 && <p class="hint">No run yet: set up the scene and press Run.</p>}
       </Section>
-      {run && <RunResults key={run.run.uuid} view={run} />}
+      {run && <RunResults key={run.run.uuid} view={run} caseNumber={detail.case.case_number} onChanged={onChanged} />}
       {run && other && (
         <Section title="Comparison" actions={<button class="small" onClick={() => setOther(null)}>Close</button>}>
           <div class="compare">
@@ -166,7 +184,7 @@ function BalancesTable({ result }: { result: SimResult }) {
   );
 }
 
-function RunResults({ view }: { view: RunView }) {
+function RunResults({ view, caseNumber, onChanged }: { view: RunView; caseNumber: string; onChanged: () => void }) {
   const r = view.result;
   const imp = r.impact;
   return (
@@ -228,7 +246,7 @@ function RunResults({ view }: { view: RunView }) {
         </div>
       </Section>
       <Section title="Impulse–momentum check (same impact point, plane, restitution and friction)">
-        <ImpulsePanel view={view} />
+        <ImpulsePanel view={view} caseNumber={caseNumber} onChanged={onChanged} />
       </Section>
       <Section title="Animation (world frame, deformed contours)">
         <Animation view={view} />
@@ -248,12 +266,15 @@ function RunResults({ view }: { view: RunView }) {
 }
 
 /** The impulse model at this run's impact, beside the RODM's numbers (recomputed on request). */
-function ImpulsePanel({ view }: { view: RunView }) {
+function ImpulsePanel({ view, caseNumber, onChanged }: { view: RunView; caseNumber: string; onChanged: () => void }) {
   const [check, setCheck] = useState<ImpulseCheck | null>(null);
   useEffect(() => setCheck(null), [view.run.uuid]);
   const run = async () => {
-    const c = await attempt(() => impulseCheck(view.run.uuid));
-    if (c) setCheck(c);
+    const c = await attempt(() => impulseCheck(caseNumber, view.run.uuid));
+    if (c) {
+      setCheck(c);
+      onChanged();
+    }
   };
   if (!check)
     return (
@@ -271,6 +292,7 @@ function ImpulsePanel({ view }: { view: RunView }) {
       <p class="hint">
         {res.impact_type} impact at ({fmt(cfg.point_m[0], 2)}, {fmt(cfg.point_m[1], 2)}) m, contact plane {fmt(cfg.plane_deg, 1)} deg,
         restitution {fmt(cfg.restitution, 2)}, friction {fmt(cfg.friction, 2)}; energy dissipated {fmt(jToKj(res.energy_dissipated_j), 1, 'kJ')}.
+        {check.run ? ` Recorded in the case as run ${check.run.uuid.slice(0, 8)}.` : ''}
       </p>
       <table id="impulse-table" class="grid results">
         <thead>

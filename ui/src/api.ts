@@ -54,7 +54,7 @@ export const scenarioJson = (case_number: string, name: string, version: number 
   call<string>('scenario_json', { case_number, name, version });
 export const cancelRun = () => call<void>('cancel_run');
 export const getRun = (run_uuid: string) => call<RunView>('get_run', { run_uuid });
-export const impulseCheck = (run_uuid: string) => call<ImpulseCheck>('impulse_check', { run_uuid });
+export const impulseCheck = (case_number: string, run_uuid: string) => call<ImpulseCheck>('impulse_check', { case_number, run_uuid });
 
 export function runScenario(case_number: string, scenario_json: string, onProgress: (p: Progress) => void) {
   const on_progress = new Channel<Progress>();

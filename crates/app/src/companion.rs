@@ -5,9 +5,10 @@
 use recontour_engine::impulse::{self, ImpactConfig, ImpulseInput, ImpulseResult, ImpulseVehicle};
 use recontour_engine::scenario::{Position, Velocity};
 use recontour_engine::{Scenario, SimResult};
+use recontour_store::{NewRun, Run, Store};
 use serde::Serialize;
 
-use crate::{AppError, Result};
+use crate::{AppError, Result, run_view};
 
 /// The impulse model's input built from a run, and what it gives.
 #[derive(Clone, Debug, Serialize)]
@@ -15,6 +16,8 @@ use crate::{AppError, Result};
 pub struct ImpulseCheck {
     pub input: ImpulseInput,
     pub result: ImpulseResult,
+    /// The check as recorded in the case (model `impulse`), when it was.
+    pub run: Option<Run>,
 }
 
 /// Builds the impulse model's input from a RODM run of two vehicles (`scenario` as simulated,
@@ -91,5 +94,34 @@ pub fn impulse_input(scenario: &Scenario, r: &SimResult) -> Result<ImpulseInput>
 pub fn impulse_check(scenario: &Scenario, r: &SimResult) -> Result<ImpulseCheck> {
     let input = impulse_input(scenario, r)?;
     let result = impulse::solve(&input).map_err(|e| AppError::Input(e.iter().map(|e| e.to_string()).collect()))?;
-    Ok(ImpulseCheck { input, result })
+    Ok(ImpulseCheck { input, result, run: None })
+}
+
+/// Runs the impulse model at the impact of a recorded RODM run of a case and records it as a run
+/// of its own (model `impulse`, the same scenario version, the exact input and result), so the
+/// case keeps what the expert compared. The input's name says which RODM run it checks.
+pub async fn record_impulse_check(store: &Store, case: &str, rodm_run_uuid: &str) -> Result<ImpulseCheck> {
+    let view = run_view(store, rodm_run_uuid).await?;
+    if view.run.model != "rodm" {
+        return Err(AppError::Input(vec![format!("run {rodm_run_uuid} is not a RODM run")]));
+    }
+    let started = std::time::Instant::now();
+    let mut check = impulse_check(&view.scenario, &view.result)?;
+    check.input.name = format!("impulse check of run {rodm_run_uuid}: {}", view.scenario.name);
+    let encode = |e: serde_json::Error| AppError::Input(vec![format!("cannot encode: {e}")]);
+    let run = store
+        .record_run(
+            case,
+            &view.run.scenario_uuid,
+            &NewRun {
+                model: "impulse".into(),
+                scenario_json: serde_json::to_string(&check.input).map_err(encode)?,
+                engine_version: recontour_engine::VERSION.into(),
+                result_json: serde_json::to_string(&check.result).map_err(encode)?,
+                duration_ms: started.elapsed().as_secs_f64() * 1000.0,
+            },
+        )
+        .await?;
+    check.run = Some(run);
+    Ok(check)
 }

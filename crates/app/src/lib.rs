@@ -136,9 +136,15 @@ pub struct RunView {
     pub result: recontour_engine::SimResult,
 }
 
-/// Reads a recorded run back.
+/// Reads a recorded RODM run back.
 pub async fn run_view(store: &Store, run_uuid: &str) -> Result<RunView> {
     let (run, scenario_json, result_json) = store.run_data(run_uuid).await?;
+    if run.model != "rodm" {
+        return Err(AppError::Input(vec![format!(
+            "run {run_uuid} is a {} run: its input and result are not a RODM scenario and result",
+            run.model
+        )]));
+    }
     let bad = |what: &str, e: serde_json::Error| {
         AppError::Input(vec![format!("run {run_uuid}: the stored {what} cannot be read by this version: {e}")])
     };
