@@ -290,6 +290,7 @@ function VehiclePanel({ v, color, selected, onSelect, edit }: {
         <NumField name="rest_x_m" spec={SPECS.rest_x_m} value={rest?.x_m ?? null} placeholder="not measured" onCommit={setRest('x_m')} />
         <NumField name="rest_y_m" spec={SPECS.rest_y_m} value={rest?.y_m ?? null} placeholder="not measured" onCommit={setRest('y_m')} />
         <NumField name="rest_heading_deg" spec={SPECS.rest_heading_deg} value={rest?.heading_deg ?? null} placeholder="not measured" onCommit={setRest('heading_deg')} />
+        <NumField name="coca_t_s" spec={SPECS.coca_t_s} value={v.coca_t_s} placeholder="peak accel." onCommit={(x) => set({ coca_t_s: x })} />
       </div>
       {(v.raw.control_points || v.raw.coca || v.raw.overrides) && (
         <p class="hint">Kept as loaded: {['overrides', 'control_points', 'coca'].filter((k) => k in v.raw).join(', ')}.</p>

@@ -84,6 +84,24 @@ describe('scenario -> scene -> scenario', () => {
   });
 });
 
+describe('COCA instant', () => {
+  it('is read from coca.t_s, edited without losing the levels, and removed with the key when cleared', () => {
+    let s = sceneFromScenario(structuredClone(loaded));
+    expect(s.vehicles[0].coca_t_s).toBe(0.05);
+    expect(s.vehicles[1].coca_t_s).toBeNull();
+    s = patchVehicle(s, 'A', { coca_t_s: 0.08 });
+    s = patchVehicle(s, 'B', { coca_t_s: 0.1 });
+    let out = scenarioOf(s) as Record<string, any>;
+    expect(out.vehicles[0].coca).toEqual({ t_s: 0.08, levels_g: [10, 20] });
+    expect(out.vehicles[1].coca).toEqual({ t_s: 0.1 });
+    s = patchVehicle(s, 'A', { coca_t_s: null });
+    s = patchVehicle(s, 'B', { coca_t_s: null });
+    out = scenarioOf(s) as Record<string, any>;
+    expect(out.vehicles[0].coca).toEqual({ levels_g: [10, 20] });
+    expect('coca' in out.vehicles[1]).toBe(false);
+  });
+});
+
 describe('scene from case vehicles', () => {
   it('library vehicles by id with overrides, others inline; default name', () => {
     const s = sceneFromCaseVehicles([cv('A', 'seat-ibiza-1993', { mass_kg: 1000 }), cv('B', null)]);

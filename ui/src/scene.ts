@@ -39,6 +39,8 @@ export interface SceneVehicle {
   wheels: Record<WheelId, SceneWheel>;
   /** Measured rest position, if any. */
   rest: Pose | null;
+  /** When to draw the circles of constant acceleration; `null` = the engine's default (peak). */
+  coca_t_s: number | null;
   /** The scenario vehicle as loaded (holds `library` or `vehicle`, overrides, ...). */
   raw: Json;
 }
@@ -67,6 +69,7 @@ export const SPECS = {
   rest_x_m: { label: 'Rest X', min: -10000, max: 10000, unit: 'm', optional: true },
   rest_y_m: { label: 'Rest Y', min: -10000, max: 10000, unit: 'm', optional: true },
   rest_heading_deg: { label: 'Rest heading', min: -360, max: 360, unit: 'deg', optional: true },
+  coca_t_s: { label: 'COCA instant', min: 0, max: 120, unit: 's', optional: true },
   road_friction: { label: 'Road friction', min: 0, max: 3 },
   vehicle_friction: { label: 'Vehicle friction', min: 0, max: 3, optional: true },
   time_step_ms: { label: 'Time step', min: 0.01, max: 50, unit: 'ms', optional: true },
@@ -111,6 +114,7 @@ function vehicleFromJson(rawV: unknown, i: number): SceneVehicle {
     yaw_rate_degs: optNum(vel.yaw_rate_degs),
     wheels,
     rest: 'x_m' in rest ? { x_m: num(rest.x_m, 0), y_m: num(rest.y_m, 0), heading_deg: num(rest.heading_deg, 0) } : null,
+    coca_t_s: optNum(obj(raw.coca).t_s),
     raw,
   };
 }
@@ -161,6 +165,7 @@ export function sceneVehicleOf(cv: CaseVehicle, i: number): SceneVehicle {
     yaw_rate_degs: null,
     wheels: freeWheels(),
     rest: null,
+    coca_t_s: null,
     raw: scenarioVehicleOf(cv),
   };
 }
@@ -230,6 +235,10 @@ function vehicleJson(v: SceneVehicle): Json {
   else delete m.rest;
   if (Object.keys(m).length > 0 || 'measured' in v.raw) out.measured = m;
   else delete out.measured;
+  const coca: Json = { ...obj(v.raw.coca) };
+  setOpt(coca, 't_s', v.coca_t_s);
+  if (Object.keys(coca).length > 0) out.coca = coca;
+  else delete out.coca;
   return out;
 }
 
