@@ -31,6 +31,9 @@ pub fn export_to(dir: &Path) -> Result<(), ts_rs::ExportError> {
         recontour_engine::Scenario,
         recontour_engine::Progress,
         recontour_app::companion::ImpulseCheck,
+        recontour_app::photos::PhotoImage,
+        recontour_app::photos::CaseOverlay,
+        recontour_photo::overlay::PointsSpec,
     );
     Ok(())
 }

@@ -5,6 +5,7 @@ use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
 use recontour_app::companion::ImpulseCheck;
+use recontour_app::photos::{CaseOverlay, PhotoImage};
 use recontour_app::vehicles::{DxfRequest, DxfVehicle, LibraryItem, LibraryVehicleView};
 use recontour_app::{AppError, LibraryVehicle, RunView, ScenarioSource};
 use recontour_engine::scenario::VehicleDef;
@@ -207,6 +208,40 @@ async fn impulse_check(state: State<'_, AppState>, case_number: String, run_uuid
     Ok(recontour_app::companion::record_impulse_check(&state.store, &case_number, &run_uuid).await?)
 }
 
+/// An upright display copy of a case photo.
+#[tauri::command(rename_all = "snake_case")]
+async fn photo_image(
+    state: State<'_, AppState>,
+    case_number: String,
+    photo_uuid: String,
+    max_side_px: u32,
+) -> Res<PhotoImage> {
+    Ok(recontour_app::photos::photo_image(&state.store, &case_number, &photo_uuid, max_side_px).await?)
+}
+
+/// The overlay of a run's contours on a case photo; with `save`, stored in the case.
+#[tauri::command(rename_all = "snake_case")]
+async fn photo_overlay(
+    state: State<'_, AppState>,
+    case_number: String,
+    photo_uuid: String,
+    run_uuid: String,
+    vehicle: String,
+    spec_json: String,
+    save: bool,
+) -> Res<CaseOverlay> {
+    Ok(recontour_app::photos::case_overlay(
+        &state.store,
+        &case_number,
+        &photo_uuid,
+        &run_uuid,
+        &vehicle,
+        &spec_json,
+        save,
+    )
+    .await?)
+}
+
 pub fn handler() -> impl Fn(tauri::ipc::Invoke) -> bool + Send + Sync + 'static {
     tauri::generate_handler![
         app_info,
@@ -226,6 +261,8 @@ pub fn handler() -> impl Fn(tauri::ipc::Invoke) -> bool + Send + Sync + 'static 
         run_scenario,
         cancel_run,
         get_run,
-        impulse_check
+        impulse_check,
+        photo_image,
+        photo_overlay
     ]
 }

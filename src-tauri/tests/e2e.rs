@@ -79,6 +79,23 @@ async fn type_into(c: &Client, css: &str, text: &str) -> Result<(), E> {
     Ok(())
 }
 
+/// Chooses an option of a `<select>`: WebKitWebDriver cannot click the options of a closed
+/// list, so the value is set and the change event a user's choice fires is sent.
+async fn choose(c: &Client, css: &str, value: &str) -> Result<(), E> {
+    let e = find(c, css).await?;
+    let ok = c
+        .execute(
+            "const s = arguments[0]; if (![...s.options].some(o => o.value === arguments[1])) return false; \
+             s.value = arguments[1]; s.dispatchEvent(new Event('change', { bubbles: true })); return true;",
+            vec![serde_json::to_value(&e)?, json!(value)],
+        )
+        .await?;
+    if ok != json!(true) {
+        return Err(format!("{css} has no option '{value}'").into());
+    }
+    Ok(())
+}
+
 async fn wait_for<F, Fut>(what: &str, mut f: F) -> Result<(), E>
 where
     F: FnMut() -> Fut,
@@ -377,5 +394,92 @@ async fn walk(c: &Client, tmp: &Path) -> Result<(), E> {
     click(c, r#"#library-list tr[data-vehicle-id="e2e-drawn-car"] td"#).await?;
     find(c, "#contour-svg").await?;
     screenshot(c, "09-library-vehicle").await?;
+    photo_overlay(c, tmp).await
+}
+
+/// A photo of the demo case's struck A4 (synthetic: the run's final contour seen by a known
+/// camera, with five ground markers): the expert adds it, clicks the four markers, types their
+/// coordinates and the measured crush, and saves the overlay into the case.
+async fn photo_overlay(c: &Client, tmp: &Path) -> Result<(), E> {
+    let result = simulate_with_cli(
+        &serde_json::from_str(&std::fs::read_to_string(
+            repo().join("examples/scenarios/paper-rear-end-fiorino-a4.json"),
+        )?)?,
+        tmp,
+    );
+    let a4 = result["vehicles"].as_array().and_then(|v| v.iter().find(|v| v["id"] == "a4")).ok_or("no a4")?;
+    let contour: Vec<[f64; 2]> = serde_json::from_value(a4["contour_final_m"].clone())?;
+    let crush: Vec<f64> = serde_json::from_value(a4["crush_profile_m"].clone())?;
+    let cam = recontour_photo::synthetic::camera();
+    let photo = tmp.join("a4-rear.png");
+    recontour_photo::synthetic::wreck_photo(&contour, &cam, 1200, 800).save(&photo)?;
+
+    click(c, "#nav-cases").await?;
+    click(c, r#"tr[data-case="DEMO-2019-001"] td"#).await?;
+    click(c, "#tab-photos").await?;
+    find(c, "#photo-file").await?.send_keys(&photo.display().to_string()).await?;
+    type_into(c, "#photo-caption", "A4 rear, synthetic").await?;
+    click(c, "#photo-add").await?;
+    click(c, "#case-photos tr[data-photo] button.overlay-open").await?;
+    let img = find(c, "#overlay-photo").await?;
+    wait_for("the photo to be shown", || async {
+        Ok(c.execute("return document.querySelector('#overlay-photo').complete && document.querySelector('#overlay-photo').clientWidth > 100", vec![]).await?
+            == json!(true))
+    })
+    .await?;
+    c.execute("arguments[0].scrollIntoView({block: 'center'});", vec![serde_json::to_value(&img)?]).await?;
+    let (_, _, w, h) = img.rectangle().await?;
+    // Click each marker where it is drawn (offsets from the image centre, in CSS pixels).
+    for m in recontour_photo::synthetic::marker_points(&cam) {
+        let x = (m.px[0] + 0.5) / 1200.0 * w - w / 2.0;
+        let y = (m.px[1] + 0.5) / 800.0 * h - h / 2.0;
+        let mouse = MouseActions::new("mouse".into())
+            .then(PointerAction::MoveToElement { element: img.clone(), duration: None, x: x.round(), y: y.round() })
+            .then(PointerAction::Down { button: MOUSE_BUTTON_LEFT })
+            .then(PointerAction::Up { button: MOUSE_BUTTON_LEFT });
+        c.perform_actions(mouse).await?;
+    }
+    wait_for("five points in the table", || async {
+        Ok(c.find_all(Locator::Css("#overlay-points tr[data-point]")).await?.len() == 5)
+    })
+    .await?;
+    screenshot(c, "10-photo-points").await?;
+    for (i, m) in recontour_photo::synthetic::MARKERS_M.iter().enumerate() {
+        type_into(c, &format!(r#"#overlay-points tr[data-point="{i}"] input[name=x_m]"#), &m[0].to_string()).await?;
+        type_into(c, &format!(r#"#overlay-points tr[data-point="{i}"] input[name=y_m]"#), &m[1].to_string()).await?;
+    }
+    choose(c, "#overlay-vehicle", "a4").await?;
+    choose(c, "#overlay-crush-mode", "typed").await?;
+    for (k, v) in crush.iter().enumerate() {
+        // The expert measured 1 cm more at C3 than the run left.
+        let typed = if k == 2 { v + 0.01 } else { *v };
+        type_into(c, &format!("#overlay-crush-typed input[name=c{}]", k + 1), &format!("{typed:.4}")).await?;
+    }
+    click(c, "#overlay-preview").await?;
+    find(c, "#overlay-top").await?;
+    // Each click lands within a CSS pixel of the marker: about 2 photo pixels at this size.
+    let errors: Vec<String> = {
+        let mut v = Vec::new();
+        for e in c.find_all(Locator::Css(r#"#overlay-points td[data-col="error_px"]"#)).await? {
+            v.push(e.text().await?);
+        }
+        v
+    };
+    assert_eq!(errors.len(), 5, "{errors:?}");
+    let px: Vec<f64> = errors.iter().map(|e| e.replace(',', ".").parse()).collect::<Result<_, _>>()?;
+    // Five points for eight unknowns: the spare one makes the errors real, not the exact fit of four.
+    assert!(px.iter().all(|e| *e < 3.0) && px.iter().any(|e| *e > 0.0), "reprojection errors {errors:?}");
+    let rms: f64 = attr(c, r#"#crush-table [data-col="rms_m"]"#, "data-value").await?.parse()?;
+    // One station 1 cm off out of six: RMS 1/sqrt(6) cm, give or take the rounding of the typed values.
+    assert!((rms - 0.01 / 6f64.sqrt()).abs() < 2e-4, "crush RMS {rms} m");
+    screenshot(c, "11-overlay-preview").await?;
+    click(c, "#overlay-save").await?;
+    find(c, "#overlay-note").await?;
+    wait_for("the two stored overlays in the photo list", || async {
+        Ok(c.find_all(Locator::Css(r#"#case-photos tr[data-tags~="overlay"]"#)).await?.len() == 2)
+    })
+    .await?;
+    click(c, "#overlay-top").await?;
+    screenshot(c, "12-overlay-saved").await?;
     Ok(())
 }

@@ -1,12 +1,14 @@
 import { useEffect, useState } from 'preact/hooks';
-import { addCaseVehicle, addPhoto, archiveCase, getCase, getRun, library, updateCase } from './api';
+import { addCaseVehicle, addPhoto, archiveCase, getCase, getRun, library, photoImage, updateCase } from './api';
 import type { CaseDetail } from './bindings/CaseDetail';
+import type { CasePhoto } from './bindings/CasePhoto';
 import type { CaseFields } from './bindings/CaseFields';
 import type { LibraryItem } from './bindings/LibraryItem';
 import type { RunView } from './bindings/RunView';
 import { CaseFieldInputs, caseFieldErrors } from './CaseList';
 import { STATUS_LABEL, TextField, fileBytes, shortTime } from './common';
 import { attempt, clearError } from './errors';
+import { OverlayPanel } from './Overlay';
 import { ResultsTab } from './Results';
 import { SceneTab } from './Scene';
 import { fmt } from './units';
@@ -334,7 +336,17 @@ function VehiclesTab({ detail, onChanged }: { detail: CaseDetail; onChanged: () 
   );
 }
 
+/** A photo's upright thumbnail, loaded on demand. */
+function Thumb({ case_number, uuid }: { case_number: string; uuid: string }) {
+  const [url, setUrl] = useState('');
+  useEffect(() => {
+    photoImage(case_number, uuid, 160).then((i) => setUrl(i.data_url), () => setUrl(''));
+  }, [uuid]);
+  return url ? <img class="thumb" src={url} alt="" /> : <span class="thumb" />;
+}
+
 function PhotosTab({ detail, onChanged }: { detail: CaseDetail; onChanged: () => void }) {
+  const [open, setOpen] = useState<string | null>(null);
   const [file, setFile] = useState<File | null>(null);
   const [caption, setCaption] = useState('');
   const [note, setNote] = useState('');
@@ -358,6 +370,7 @@ function PhotosTab({ detail, onChanged }: { detail: CaseDetail; onChanged: () =>
       <table id="case-photos" class="grid">
         <thead>
           <tr>
+            <th />
             <th>File</th>
             <th>Caption</th>
             <th>Type</th>
@@ -368,11 +381,15 @@ function PhotosTab({ detail, onChanged }: { detail: CaseDetail; onChanged: () =>
             <th>Vehicle</th>
             <th>SHA-256</th>
             <th>Added</th>
+            <th />
           </tr>
         </thead>
         <tbody>
           {detail.photos.map((p) => (
-            <tr key={p.uuid} data-photo={p.uuid}>
+            <tr key={p.uuid} data-photo={p.uuid} data-tags={p.tags.join(' ')}>
+              <td>
+                <Thumb case_number={detail.case.case_number} uuid={p.uuid} />
+              </td>
               <td>{p.original_name}</td>
               <td>{p.caption}</td>
               <td>{p.mime}</td>
@@ -387,10 +404,25 @@ function PhotosTab({ detail, onChanged }: { detail: CaseDetail; onChanged: () =>
                 {p.sha256.slice(0, 12)}…
               </td>
               <td>{shortTime(p.added_at)}</td>
+              <td>
+                {!p.tags.includes('overlay') && (
+                  <button type="button" class="small overlay-open" onClick={() => setOpen(p.uuid)}>
+                    Rectify &amp; overlay…
+                  </button>
+                )}
+              </td>
             </tr>
           ))}
         </tbody>
       </table>
+      {open && detail.photos.some((p) => p.uuid === open) && (
+        <OverlayPanel
+          detail={detail}
+          photo={detail.photos.find((p) => p.uuid === open) as CasePhoto}
+          onClose={() => setOpen(null)}
+          onSaved={onChanged}
+        />
+      )}
       <form class="panel form inline-form" onSubmit={add}>
         <header class="panel-head">
           <h3>Add photo</h3>

@@ -14,7 +14,9 @@ import type { ImpulseCheck } from './bindings/ImpulseCheck';
 import type { LibraryItem } from './bindings/LibraryItem';
 import type { LibraryVehicle } from './bindings/LibraryVehicle';
 import type { LibraryVehicleView } from './bindings/LibraryVehicleView';
+import type { PhotoImage } from './bindings/PhotoImage';
 import type { PhotoImport } from './bindings/PhotoImport';
+import type { CaseOverlay } from './bindings/CaseOverlay';
 import type { Progress } from './bindings/Progress';
 import type { RunView } from './bindings/RunView';
 import type { UiError } from './bindings/UiError';
@@ -44,6 +46,10 @@ export const addCaseVehicle = (case_number: string, vehicle: LibraryVehicle) =>
   call<CaseVehicle>('add_case_vehicle', { case_number, vehicle });
 export const addPhoto = (case_number: string, bytes: Uint8Array, file_name: string, caption: string) =>
   call<PhotoImport>('add_photo', { case_number, bytes: Array.from(bytes), file_name, caption });
+export const photoImage = (case_number: string, photo_uuid: string, max_side_px: number) =>
+  call<PhotoImage>('photo_image', { case_number, photo_uuid, max_side_px });
+export const photoOverlay = (case_number: string, photo_uuid: string, run_uuid: string, vehicle: string, spec_json: string, save: boolean) =>
+  call<CaseOverlay>('photo_overlay', { case_number, photo_uuid, run_uuid, vehicle, spec_json, save });
 export const library = (query: string) => call<LibraryItem[]>('library', { query });
 export const libraryVehicle = (id: string) => call<LibraryVehicleView>('library_vehicle', { id });
 export const saveUserVehicle = (vehicle: VehicleDef) => call<LibraryVehicleView>('save_user_vehicle', { vehicle });

@@ -35,10 +35,12 @@ export function NumField({ value, spec, onCommit, name, id, label, placeholder, 
   };
   return (
     <label class="field">
-      <span class="lbl">
-        {label ?? spec.label}
-        {spec.unit ? ` (${spec.unit})` : ''}
-      </span>
+      {label !== '' && (
+        <span class="lbl">
+          {label ?? spec.label}
+          {spec.unit ? ` (${spec.unit})` : ''}
+        </span>
+      )}
       <input
         type="text"
         inputMode="decimal"

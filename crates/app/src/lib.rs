@@ -8,6 +8,7 @@ use std::time::Instant;
 
 pub mod companion;
 pub mod demo;
+pub mod photos;
 pub mod vehicles;
 
 use recontour_engine::{NoObserver, Observer, RunOptions, SimError};
@@ -160,8 +161,9 @@ pub async fn run_scenario_quiet(store: &Store, case: &str, source: ScenarioSourc
     run_scenario(store, case, source, &mut NoObserver).await
 }
 
-/// Imports a photo file into a case: its format, size and EXIF are read (refusing what is not a
-/// photo or too large to decode), then the bytes are stored.
+/// Imports a photo file into a case: its format, size and EXIF are read and every pixel is
+/// decoded once (refusing what is not a photo, is truncated or corrupted, or is too large to
+/// decode), then the bytes are stored. Nothing is stored when any check fails.
 pub async fn add_photo(
     store: &Store,
     case: &str,
@@ -171,8 +173,9 @@ pub async fn add_photo(
     vehicle_label: Option<&str>,
     tags: &[String],
 ) -> Result<PhotoImport> {
-    let info = recontour_photo::probe(bytes, file_name, &recontour_photo::Limits::default())
-        .map_err(|e| AppError::Input(vec![e.to_string()]))?;
+    let info = recontour_photo::decode(bytes, file_name, &recontour_photo::Limits::default())
+        .map_err(|e| AppError::Input(vec![e.to_string()]))?
+        .info;
     let meta = PhotoMeta {
         mime: info.mime,
         width_px: info.width_px,

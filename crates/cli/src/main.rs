@@ -134,6 +134,34 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Overlay a run's contours on a photo: a true-scale top view and the photo itself.
+    ///
+    /// POINTS.json (`recontour-photo-points/1`, docs/photos.md) gives four or more points clicked
+    /// on the upright photo with their coordinates on the vehicle frame or the ground, the top
+    /// view's resolution, the contour opacity and optionally the measured crush. Prints each
+    /// point's reprojection error and, with a measured crush, the comparison per station. The
+    /// PNGs carry their inputs and findings as a text chunk. Exit codes as for `simulate`.
+    Overlay {
+        /// The photo (JPEG, PNG, TIFF or WebP); its EXIF orientation is applied first.
+        photo: PathBuf,
+        #[arg(long, value_name = "POINTS.json")]
+        points: PathBuf,
+        /// A `recontour-result/1` file (from `simulate`).
+        #[arg(long, value_name = "RESULT.json")]
+        result: PathBuf,
+        /// The id of the vehicle in the result whose contours are drawn.
+        #[arg(long, value_name = "ID")]
+        vehicle: String,
+        /// The top view with the contours (PNG).
+        #[arg(long, value_name = "OVERLAY.png")]
+        out: PathBuf,
+        /// Also write the photo with the contours projected back onto it (PNG).
+        #[arg(long, value_name = "PHOTO.png")]
+        photo_out: Option<PathBuf>,
+        /// Also write the overlay record (fit, errors, crush comparison) as JSON.
+        #[arg(long, value_name = "RECORD.json")]
+        record: Option<PathBuf>,
+    },
     /// CRASH3 crush energy, EES and delta-V from measured crush profiles.
     ///
     /// Reads `recontour-crush/1` (docs/companion-models.md): per vehicle mass, Campbell A and B,
@@ -182,6 +210,9 @@ fn main() -> ExitCode {
                 (serde_json::to_value(&r), text)
             })
         }),
+        Command::Overlay { photo, points, result, vehicle, out, photo_out, record } => {
+            overlay(&photo, &points, &result, &vehicle, &out, photo_out.as_deref(), record.as_deref())
+        }
         Command::Crush { input, out, json } => companion(&input, out.as_deref(), json, |t| {
             let i: recontour_engine::crush::CrushInput = recontour_engine::json::parse(t).map_err(|e| vec![e])?;
             recontour_engine::crush::solve(&i).map(|r| {
@@ -197,6 +228,47 @@ fn main() -> ExitCode {
             ExitCode::from(f.code)
         }
     }
+}
+
+fn overlay(
+    photo: &Path,
+    points: &Path,
+    result: &Path,
+    vehicle: &str,
+    out: &Path,
+    photo_out: Option<&Path>,
+    record: Option<&Path>,
+) -> Result<(), Failure> {
+    let bytes =
+        std::fs::read(photo).map_err(|e| Failure::input(format!("error: {}: cannot read: {e}", photo.display())))?;
+    let spec = recontour_photo::overlay::parse_spec(&read(points)?, &points.display().to_string())
+        .map_err(|e| Failure::input(format!("error: {e}")))?;
+    let rtext = read(result)?;
+    let r: recontour_engine::SimResult =
+        recontour_engine::json::parse(&rtext).map_err(|e| input_errors(result, &[e]))?;
+    let name = photo.file_name().map_or_else(|| photo.display().to_string(), |n| n.to_string_lossy().into_owned());
+    let title = format!("Vehicle {vehicle} of {} on {name}", result.display());
+    let o = recontour_app::photos::overlay(
+        &bytes,
+        &photo.display().to_string(),
+        &spec,
+        &r,
+        &recontour_store::sha256_hex(rtext.as_bytes()),
+        vehicle,
+        &title,
+    )
+    .map_err(|e| Failure::input(format!("error: {e}")))?;
+    write_atomic(out, &o.rectified_png())?;
+    if let Some(p) = photo_out {
+        write_atomic(p, &o.photo_png())?;
+    }
+    if let Some(p) = record {
+        let json = serde_json::to_string_pretty(&o.record).map_err(|e| Failure::other(format!("error: {e}")))?;
+        write_atomic(p, json.as_bytes())?;
+    }
+    say_raw!("{}", summary::overlay(&o.record));
+    say!("top view: {} ({} × {} px)", out.display(), o.rectified.width(), o.rectified.height());
+    Ok(())
 }
 
 pub(crate) fn read(path: &Path) -> Result<String, Failure> {

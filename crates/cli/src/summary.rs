@@ -169,3 +169,50 @@ pub fn crush(r: &CrushResult) -> String {
     }
     o
 }
+
+/// The fit of the clicked points and the crush comparison of an overlay.
+pub fn overlay(r: &recontour_photo::overlay::OverlayRecord) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "homography from {} points: RMS {:.2} px, max {:.2} px",
+        r.fit.points.len(),
+        r.fit.rms_error_px,
+        r.fit.max_error_px
+    );
+    let _ = writeln!(o, "{:<28} {:>10} {:>10}", "point", "error px", "error mm");
+    for p in &r.fit.points {
+        let _ = writeln!(o, "{:<28} {:>10.2} {:>10.1}", p.name, p.error_px, p.error_m * 1000.0);
+    }
+    if let Some(c) = &r.crush {
+        let _ = writeln!(o);
+        let _ = writeln!(
+            o,
+            "crush, {} face ({}), width {:.2} m at {:.2} m: RMS {:.3} m, max {:.3} m",
+            c.face,
+            c.source,
+            c.width_m,
+            c.offset_m + 0.0,
+            c.rms_m,
+            c.max_abs_m
+        );
+        let _ = writeln!(
+            o,
+            "{:<8} {:>10} {:>12} {:>15} {:>13}",
+            "station", "at m", "measured m", "reconstructed m", "difference m"
+        );
+        for s in &c.stations {
+            let f = |x: Option<f64>| x.map_or_else(|| "—".to_string(), |v| format!("{v:.3}"));
+            let _ = writeln!(
+                o,
+                "{:<8} {:>10.3} {:>12} {:>15.3} {:>13}",
+                s.station,
+                s.position_m,
+                f(s.measured_m),
+                s.reconstructed_m,
+                f(s.difference_m)
+            );
+        }
+    }
+    o
+}

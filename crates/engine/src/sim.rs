@@ -1470,11 +1470,13 @@ pub struct CrushProfile {
 /// Threshold below which a node does not count as damaged when finding the crush span.
 const DAMAGE_THRESHOLD_M: f64 = 0.005;
 
-/// Outermost crossing of a polygon with the line `lateral = value` along the face's axis.
-fn face_extent(poly: &[V2], axis_x: bool, value: f64, outward_positive: bool) -> Option<f64> {
+/// Outermost crossing of a polygon (or, with `closed` false, an open polyline) with the line
+/// `lateral = value` along the face's axis.
+fn face_extent(poly: &[V2], closed: bool, axis_x: bool, value: f64, outward_positive: bool) -> Option<f64> {
     let n = poly.len();
+    let segments = if closed { n } else { n.saturating_sub(1) };
     let mut best: Option<f64> = None;
-    for i in 0..n {
+    for i in 0..segments {
         let a = poly[i];
         let b = poly[(i + 1) % n];
         let (la, lb, ca, cb) = if axis_x { (a.y, b.y, a.x, b.x) } else { (a.x, b.x, a.y, b.y) };
@@ -1494,6 +1496,41 @@ fn face_extent(poly: &[V2], axis_x: bool, value: f64, outward_positive: bool) ->
         }
     }
     best
+}
+
+/// The lateral positions of the six stations C1..C6 over a damaged span of `width` centred at
+/// `offset` (y for the front and rear, x for the sides), in the result's station order.
+pub fn station_positions(width: f64, offset: f64) -> [f64; 6] {
+    let hi = offset + 0.5 * width;
+    std::array::from_fn(|k| hi - width * k as f64 / 5.0)
+}
+
+/// Crush at the six stations of `face` ("front", "rear", "left", "right"): how far `edge` lies
+/// inside the undeformed contour along the face normal at each station, `None` where `edge` does
+/// not reach the station. The engine measures its deformed contour (`closed`); a damaged edge
+/// digitised on a photo is an open polyline. Negative values (the edge outside the undeformed
+/// contour) are returned as they are: on a photo they reveal a rectification error.
+pub fn station_crush(
+    face: &str,
+    width: f64,
+    offset: f64,
+    undeformed: &[V2],
+    edge: &[V2],
+    edge_closed: bool,
+) -> Option<[Option<f64>; 6]> {
+    let (axis_x, outward_positive) = match face {
+        "front" => (true, true),
+        "rear" => (true, false),
+        "left" => (false, true),
+        "right" => (false, false),
+        _ => return None,
+    };
+    let at = station_positions(width, offset);
+    Some(std::array::from_fn(|k| {
+        let und = face_extent(undeformed, true, axis_x, at[k], outward_positive)?;
+        let def = face_extent(edge, edge_closed, axis_x, at[k], outward_positive)?;
+        Some(if outward_positive { und - def } else { def - und })
+    }))
 }
 
 /// The crush profile the deformed contour shows on its most damaged face: six equally spaced
@@ -1534,18 +1571,8 @@ pub fn crush_profile(m: &VehicleModel, deformed: &[V2]) -> CrushProfile {
         .map(|(_, a)| lateral(a))
         .collect();
     let (lo, hi) = damaged.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| (l.min(*x), h.max(*x)));
-    let outward_positive = matches!(face, 0 | 2);
-    // Station order: front/rear from +y to -y; sides from +x to -x.
-    let stations: Vec<f64> = (0..6)
-        .map(|k| {
-            let value = hi - (hi - lo) * k as f64 / 5.0;
-            let und = face_extent(&m.anchors, axis_x, value, outward_positive);
-            let def = face_extent(deformed, axis_x, value, outward_positive);
-            match (und, def) {
-                (Some(u), Some(d)) => (if outward_positive { u - d } else { d - u }).max(0.0),
-                _ => 0.0,
-            }
-        })
-        .collect();
-    CrushProfile { face: Some(names[face].into()), stations, width: (hi - lo).max(0.0), offset: 0.5 * (hi + lo) }
+    let (width, offset) = ((hi - lo).max(0.0), 0.5 * (hi + lo));
+    let stations = station_crush(names[face], width, offset, &m.anchors, deformed, true)
+        .map_or_else(|| vec![0.0; 6], |c| c.iter().map(|x| x.unwrap_or(0.0).max(0.0)).collect());
+    CrushProfile { face: Some(names[face].into()), stations, width, offset }
 }

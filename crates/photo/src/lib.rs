@@ -1,12 +1,22 @@
 //! # recontour-photo
 //!
-//! Site photographs. This first part reads what the case store records about a photo without
-//! decoding its pixels: the format (JPEG, PNG, TIFF or WebP), the pixel size, and the EXIF capture
-//! time, camera and orientation. Limits refuse images whose size could exhaust memory when they
-//! are later decoded (a decompression bomb declares a huge size in a small file).
+//! Site photographs: what the store records about a photo (format, size, EXIF) and the checks
+//! that refuse what must not be imported ([`probe`], [`decode`]); the homography between a plane
+//! and a photo from clicked points ([`homography`]); the true-scale top view and the overlay of a
+//! run's contours on it and on the original photo ([`overlay`]); and the measured against the
+//! reconstructed crush profile ([`crush`]).
 //!
-//! Decoding is the `image` crate's, EXIF the `kamadak-exif` crate's; nothing here writes.
+//! Decoding is the `image` crate's, EXIF the `kamadak-exif` crate's, warping and drawing
+//! imageproc's. Nothing here touches the disk or the case store: callers pass bytes and get
+//! images and records back.
 
+pub mod crush;
+pub mod decode;
+pub mod homography;
+pub mod overlay;
+pub mod png;
 pub mod probe;
+pub mod synthetic;
 
+pub use decode::{Photo, decode, thumbnail_png};
 pub use probe::{Limits, PhotoError, PhotoInfo, probe};
