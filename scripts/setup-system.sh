@@ -6,10 +6,11 @@ set -euo pipefail
 # Build tools for crates with C parts; Python's venv for the DXF writer the tests use (ezdxf);
 # WebKitGTK for the Tauri desktop app; WebKitWebDriver, Xvfb and a D-Bus session for driving the
 # app's real window in the end-to-end tests; ImageMagick's `import` to capture that window (WebKitGTK's
-# own WebDriver screenshot never returns under Xvfb here).
+# own WebDriver screenshot never returns under Xvfb here); poppler-utils and qpdf to check the PDF
+# reports as a reader's tools see them.
 PACKAGES=(build-essential pkg-config python3 python3-venv
   libwebkit2gtk-4.1-dev librsvg2-dev file libssl-dev
-  webkit2gtk-driver xvfb xauth dbus-x11 imagemagick)
+  webkit2gtk-driver xvfb xauth dbus-x11 imagemagick poppler-utils qpdf)
 
 missing=()
 for p in "${PACKAGES[@]}"; do

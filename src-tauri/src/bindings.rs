@@ -34,6 +34,7 @@ pub fn export_to(dir: &Path) -> Result<(), ts_rs::ExportError> {
         recontour_app::photos::PhotoImage,
         recontour_app::photos::CaseOverlay,
         recontour_photo::overlay::PointsSpec,
+        recontour_report::verify::Verification,
     );
     Ok(())
 }

@@ -10,7 +10,8 @@ use recontour_app::vehicles::{DxfRequest, DxfVehicle, LibraryItem, LibraryVehicl
 use recontour_app::{AppError, LibraryVehicle, RunView, ScenarioSource};
 use recontour_engine::scenario::VehicleDef;
 use recontour_engine::{Observer, Progress};
-use recontour_store::{Case, CaseDetail, CaseFields, CaseFilter, CaseSummary, CaseVehicle, PhotoImport};
+use recontour_report::verify::Verification;
+use recontour_store::{Case, CaseDetail, CaseFields, CaseFilter, CaseSummary, CaseVehicle, PhotoImport, Report};
 use serde::Serialize;
 use tauri::State;
 use tauri::ipc::Channel;
@@ -242,6 +243,36 @@ async fn photo_overlay(
     .await?)
 }
 
+/// Builds the report of a run (default: the latest RODM run) and records it in the case.
+#[tauri::command(rename_all = "snake_case")]
+async fn build_report(
+    state: State<'_, AppState>,
+    case_number: String,
+    run_uuid: Option<String>,
+    paper: String,
+    qualification: Option<String>,
+) -> Res<Report> {
+    let paper = recontour_report::Paper::parse(&paper)
+        .ok_or_else(|| recontour_app::AppError::Input(vec![format!("unknown paper size '{paper}': a4 or letter")]))?;
+    let q = qualification.filter(|q| !q.trim().is_empty());
+    let r =
+        recontour_app::reports::build_report(&state.store, &case_number, run_uuid.as_deref(), paper, q, true).await?;
+    Ok(r.report.expect("recorded when asked to"))
+}
+
+/// Re-runs a stored report's attached scenario and checks its hashes.
+#[tauri::command(rename_all = "snake_case")]
+async fn verify_report(state: State<'_, AppState>, case_number: String, report_uuid: String) -> Res<Verification> {
+    Ok(recontour_app::reports::verify_stored(&state.store, &case_number, &report_uuid).await?)
+}
+
+/// Writes a stored report to a new file.
+#[tauri::command(rename_all = "snake_case")]
+async fn save_report(state: State<'_, AppState>, case_number: String, report_uuid: String, path: String) -> Res<()> {
+    Ok(recontour_app::reports::save_stored(&state.store, &case_number, &report_uuid, std::path::Path::new(&path))
+        .await?)
+}
+
 pub fn handler() -> impl Fn(tauri::ipc::Invoke) -> bool + Send + Sync + 'static {
     tauri::generate_handler![
         app_info,
@@ -263,6 +294,9 @@ pub fn handler() -> impl Fn(tauri::ipc::Invoke) -> bool + Send + Sync + 'static 
         get_run,
         impulse_check,
         photo_image,
-        photo_overlay
+        photo_overlay,
+        build_report,
+        verify_report,
+        save_report
     ]
 }

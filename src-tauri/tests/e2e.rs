@@ -481,5 +481,16 @@ async fn photo_overlay(c: &Client, tmp: &Path) -> Result<(), E> {
     .await?;
     click(c, "#overlay-top").await?;
     screenshot(c, "12-overlay-saved").await?;
+
+    // The report of the case, built in the app, recorded, and verified by re-running it.
+    click(c, "#tab-overview").await?;
+    type_into(c, "#report-qualification", "öbuv Sachverständiger für Straßenverkehrsunfälle").await?;
+    let started = Instant::now();
+    click(c, "#report-build").await?;
+    find(c, "#report-note").await?;
+    println!("report with the overlay built and recorded in {:.2} s", started.elapsed().as_secs_f64());
+    click(c, "#case-reports tr[data-report] button.report-verify").await?;
+    find(c, r#"#report-verification[data-ok="yes"]"#).await?;
+    screenshot(c, "13-report-verified").await?;
     Ok(())
 }

@@ -9,6 +9,7 @@ import { CaseFieldInputs, caseFieldErrors } from './CaseList';
 import { STATUS_LABEL, TextField, fileBytes, shortTime } from './common';
 import { attempt, clearError } from './errors';
 import { OverlayPanel } from './Overlay';
+import { ReportsPanel } from './Reports';
 import { ResultsTab } from './Results';
 import { SceneTab } from './Scene';
 import { fmt } from './units';
@@ -201,26 +202,7 @@ function Overview({ detail, onSaved }: { detail: CaseDetail; onSaved: () => void
             <tr><th>Reports</th><td>{detail.reports.length}</td></tr>
           </tbody>
         </table>
-        <h4>Reports</h4>
-        {detail.reports.length === 0 ? (
-          <p class="hint">No report yet.</p>
-        ) : (
-          <table id="case-reports" class="grid small">
-            <thead>
-              <tr><th>Title</th><th>Time</th><th>Run</th><th>SHA-256</th></tr>
-            </thead>
-            <tbody>
-              {detail.reports.map((r) => (
-                <tr data-report={r.uuid}>
-                  <td>{r.title}</td>
-                  <td>{shortTime(r.created_at)}</td>
-                  <td class="mono">{r.run_uuid ? r.run_uuid.slice(0, 8) : '—'}</td>
-                  <td class="mono small">{r.pdf_sha256.slice(0, 16)}…</td>
-                </tr>
-              ))}
-            </tbody>
-          </table>
-        )}
+        <ReportsPanel detail={detail} onChanged={onSaved} />
       </div>
     </div>
   );

@@ -15,6 +15,8 @@ import type { LibraryItem } from './bindings/LibraryItem';
 import type { LibraryVehicle } from './bindings/LibraryVehicle';
 import type { LibraryVehicleView } from './bindings/LibraryVehicleView';
 import type { PhotoImage } from './bindings/PhotoImage';
+import type { Report } from './bindings/Report';
+import type { Verification } from './bindings/Verification';
 import type { PhotoImport } from './bindings/PhotoImport';
 import type { CaseOverlay } from './bindings/CaseOverlay';
 import type { Progress } from './bindings/Progress';
@@ -50,6 +52,10 @@ export const photoImage = (case_number: string, photo_uuid: string, max_side_px:
   call<PhotoImage>('photo_image', { case_number, photo_uuid, max_side_px });
 export const photoOverlay = (case_number: string, photo_uuid: string, run_uuid: string, vehicle: string, spec_json: string, save: boolean) =>
   call<CaseOverlay>('photo_overlay', { case_number, photo_uuid, run_uuid, vehicle, spec_json, save });
+export const buildReport = (case_number: string, run_uuid: string | null, paper: string, qualification: string | null) =>
+  call<Report>('build_report', { case_number, run_uuid, paper, qualification });
+export const verifyReport = (case_number: string, report_uuid: string) => call<Verification>('verify_report', { case_number, report_uuid });
+export const saveReport = (case_number: string, report_uuid: string, path: string) => call<void>('save_report', { case_number, report_uuid, path });
 export const library = (query: string) => call<LibraryItem[]>('library', { query });
 export const libraryVehicle = (id: string) => call<LibraryVehicleView>('library_vehicle', { id });
 export const saveUserVehicle = (vehicle: VehicleDef) => call<LibraryVehicleView>('save_user_vehicle', { vehicle });

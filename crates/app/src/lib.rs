@@ -9,6 +9,7 @@ use std::time::Instant;
 pub mod companion;
 pub mod demo;
 pub mod photos;
+pub mod reports;
 pub mod vehicles;
 
 use recontour_engine::{NoObserver, Observer, RunOptions, SimError};

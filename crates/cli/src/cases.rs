@@ -521,3 +521,29 @@ pub fn audit(c: AuditCommand, a: &StoreArgs) -> Result<(), Failure> {
         r
     })
 }
+
+/// `recontour report CASE --out REPORT.pdf`.
+pub fn report(
+    case: &str,
+    out: &std::path::Path,
+    run: Option<&str>,
+    paper: &str,
+    qualification: Option<String>,
+    record: bool,
+    a: &StoreArgs,
+) -> Result<(), Failure> {
+    let paper = recontour_report::Paper::parse(paper)
+        .ok_or_else(|| Failure::input(format!("error: unknown paper '{paper}'")))?;
+    runtime()?.block_on(async {
+        let store = open(a).await?;
+        let r = recontour_app::reports::build_report(&store, case, run, paper, qualification, record).await;
+        store.close().await;
+        let r = r.map_err(app_failure)?;
+        crate::write_atomic(out, &r.pdf)?;
+        say!("{}: report {} of case {case}, {} bytes", out.display(), r.report_id, r.pdf.len());
+        if let Some(rep) = &r.report {
+            say!("recorded in the case as {} (sha256 {})", rep.uuid, rep.pdf_sha256);
+        }
+        Ok(())
+    })
+}

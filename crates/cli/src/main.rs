@@ -115,6 +115,40 @@ enum Command {
         #[command(flatten)]
         store: cases::StoreArgs,
     },
+    /// Build the court-ready PDF report of a case's run and record it in the case.
+    ///
+    /// The run is the case's latest RODM run unless `--run` names one. The scenario and result
+    /// are attached to the PDF; `recontour verify` checks them later.
+    Report {
+        case: String,
+        #[arg(long, value_name = "REPORT.pdf")]
+        out: PathBuf,
+        /// The run to report (its UUID).
+        #[arg(long, value_name = "UUID")]
+        run: Option<String>,
+        /// Paper size: a4 or letter.
+        #[arg(long, default_value = "a4", value_parser = ["a4", "letter"])]
+        paper: String,
+        /// The expert's qualification, as it should stand on the cover.
+        #[arg(long, value_name = "TEXT")]
+        qualification: Option<String>,
+        /// Write the PDF without recording it in the case.
+        #[arg(long)]
+        no_record: bool,
+        #[command(flatten)]
+        store: cases::StoreArgs,
+    },
+    /// Check a report: re-run its attached scenario with this engine and compare the result with
+    /// the attached one, and the attachments with the hashes printed in it.
+    ///
+    /// Exit codes: 0 every check passed, 1 a check failed (each is listed with what differs),
+    /// 2 the file is not a readable Recontour report.
+    Verify {
+        report: PathBuf,
+        /// Print the checks as JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Check or print the store's audit log: `audit verify`, `audit list [CASE]`.
     Audit {
         #[command(subcommand)]
@@ -201,6 +235,10 @@ fn main() -> ExitCode {
         Command::Photo { command, store } => cases::photo(command, &store),
         Command::Run { case, scenario, store } => cases::run(&case, &scenario, &store),
         Command::Audit { command, store } => cases::audit(command, &store),
+        Command::Report { case, out, run, paper, qualification, no_record, store } => {
+            cases::report(&case, &out, run.as_deref(), &paper, qualification, !no_record, &store)
+        }
+        Command::Verify { report, json } => verify(&report, json),
         Command::ImportDxf(args) => vehicles::import_dxf(&args),
         Command::ExportDxf { vehicle, out, library } => vehicles::export_dxf(&vehicle, &out, &library),
         Command::Impulse { input, out, json } => companion(&input, out.as_deref(), json, |t| {
@@ -269,6 +307,27 @@ fn overlay(
     say_raw!("{}", summary::overlay(&o.record));
     say!("top view: {} ({} × {} px)", out.display(), o.rectified.width(), o.rectified.height());
     Ok(())
+}
+
+fn verify(path: &Path, json: bool) -> Result<(), Failure> {
+    let bytes =
+        std::fs::read(path).map_err(|e| Failure::input(format!("error: {}: cannot read: {e}", path.display())))?;
+    let v = recontour_report::verify::verify(&bytes)
+        .map_err(|e| Failure::input(format!("error: {}: {e}", path.display())))?;
+    if json {
+        say!("{}", serde_json::to_string_pretty(&v).map_err(|e| Failure::other(e.to_string()))?);
+    } else {
+        say!("report {} of case {}, run {}", v.manifest.report_id, v.manifest.case_number, v.manifest.run_uuid);
+        for c in &v.checks {
+            say!("{} {}: {}", if c.ok { "ok  " } else { "FAIL" }, c.name, c.detail);
+        }
+    }
+    if v.ok() {
+        say!("{}: verified", path.display());
+        Ok(())
+    } else {
+        Err(Failure::other(format!("error: {}: the report does not verify", path.display())))
+    }
 }
 
 pub(crate) fn read(path: &Path) -> Result<String, Failure> {

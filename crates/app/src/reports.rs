@@ -1,0 +1,155 @@
+//! The report of a case: gathered from the store, built by `recontour-report`, recorded in the
+//! case. Shared by `recontour report` and the desktop app.
+
+use recontour_photo::overlay::{OverlayRecord, PNG_KEYWORD};
+use recontour_report::{Paper, ReportImage, ReportInput, ReportOptions};
+use recontour_store::{Report, Store};
+
+use crate::{AppError, Result, run_view};
+
+/// Longest side of a photo as printed: 170 mm at 240 dpi.
+const PHOTO_PRINT_PX: u32 = 1600;
+
+/// A built report and, when it was recorded, its entry in the case.
+pub struct BuiltReport {
+    pub pdf: Vec<u8>,
+    pub report: Option<Report>,
+    pub report_id: String,
+}
+
+fn now_unix() -> i64 {
+    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs() as i64)
+}
+
+/// Builds the report of `run_uuid` (default: the case's latest RODM run) and, with `record`,
+/// stores it in the case.
+pub async fn build_report(
+    store: &Store,
+    case: &str,
+    run_uuid: Option<&str>,
+    paper: Paper,
+    qualification: Option<String>,
+    record: bool,
+) -> Result<BuiltReport> {
+    let detail = store.case_detail(case).await?;
+    let run = match run_uuid {
+        Some(u) => detail
+            .runs
+            .iter()
+            .find(|r| r.uuid == u)
+            .ok_or_else(|| AppError::Input(vec![format!("case '{case}' has no run {u}")]))?,
+        None => {
+            detail.runs.iter().filter(|r| r.model == "rodm").max_by(|a, b| a.created_at.cmp(&b.created_at)).ok_or_else(
+                || AppError::Input(vec![format!("case '{case}' has no RODM run to report: run its scenario first")]),
+            )?
+        }
+    }
+    .clone();
+    let view = run_view(store, &run.uuid).await?;
+    let (_, scenario_json, result_json) = store.run_data(&run.uuid).await?;
+
+    let mut overlays = Vec::new();
+    let mut photos = Vec::new();
+    for p in &detail.photos {
+        let bytes = store.blob(&p.sha256).await?;
+        let is_overlay = p.tags.iter().any(|t| t == "overlay");
+        if is_overlay && !p.tags.iter().any(|t| *t == format!("run:{}", run.uuid)) {
+            continue; // an overlay of another run
+        }
+        let photo = recontour_photo::decode(&bytes, &p.original_name, &recontour_photo::Limits::default())
+            .map_err(|e| AppError::Input(vec![e.to_string()]))?;
+        let mut image = photo.upright;
+        if !is_overlay && image.width().max(image.height()) > PHOTO_PRINT_PX {
+            let k = f64::from(PHOTO_PRINT_PX) / f64::from(image.width().max(image.height()));
+            let (w, h) =
+                ((f64::from(image.width()) * k).round() as u32, (f64::from(image.height()) * k).round() as u32);
+            image = image::imageops::resize(&image, w.max(1), h.max(1), image::imageops::FilterType::Lanczos3);
+        }
+        let crush = recontour_photo::png::text(&bytes, PNG_KEYWORD)
+            .and_then(|t| serde_json::from_str::<OverlayRecord>(&t).ok())
+            .filter(|_| p.tags.iter().any(|t| t == "top-view"))
+            .and_then(|r| r.crush);
+        let img = ReportImage {
+            title: p.original_name.clone(),
+            caption: [p.caption.as_str(), p.exif_time.as_deref().unwrap_or("")]
+                .into_iter()
+                .filter(|s| !s.is_empty())
+                .collect::<Vec<_>>()
+                .join(", taken "),
+            sha256: p.sha256.clone(),
+            image,
+            crush,
+        };
+        if is_overlay { overlays.push(img) } else { photos.push(img) }
+    }
+
+    let t = now_unix();
+    let report_id =
+        format!("{case}-R{}", recontour_report::utc_text(t).replace(['-', ' ', ':'], "").trim_end_matches("UTC"));
+    let input = ReportInput {
+        detail: &detail,
+        run: &run,
+        scenario: &view.scenario,
+        scenario_json: &scenario_json,
+        result: &view.result,
+        result_json: &result_json,
+        overlays,
+        photos,
+        options: ReportOptions { paper, qualification },
+        report_id: report_id.clone(),
+        created_unix_s: t,
+        created_text: recontour_report::utc_text(t),
+    };
+    let pdf = recontour_report::build(&input).map_err(|e| AppError::Input(vec![e.to_string()]))?;
+    let report = if record {
+        let title = format!("Report {report_id} ({} v{})", run.scenario_name, run.scenario_version);
+        Some(store.record_report(case, Some(&run.uuid), &title, &pdf).await?)
+    } else {
+        None
+    };
+    Ok(BuiltReport { pdf, report, report_id })
+}
+
+async fn stored_pdf(store: &Store, case: &str, report_uuid: &str) -> Result<Vec<u8>> {
+    let d = store.case_detail(case).await?;
+    let rep = d
+        .reports
+        .iter()
+        .find(|r| r.uuid == report_uuid)
+        .ok_or_else(|| AppError::Input(vec![format!("case '{case}' has no report {report_uuid}")]))?;
+    Ok(store.blob(&rep.pdf_sha256).await?)
+}
+
+/// Verifies a report stored in the case (its bytes are checked against their hash by the store).
+pub async fn verify_stored(
+    store: &Store,
+    case: &str,
+    report_uuid: &str,
+) -> Result<recontour_report::verify::Verification> {
+    let pdf = stored_pdf(store, case, report_uuid).await?;
+    recontour_report::verify::verify(&pdf).map_err(|e| AppError::Input(vec![format!("report {report_uuid}: {e}")]))
+}
+
+/// Writes a stored report to `path` (a new `.pdf` file in an existing folder; written whole or
+/// not at all, never over an existing file).
+pub async fn save_stored(store: &Store, case: &str, report_uuid: &str, path: &std::path::Path) -> Result<()> {
+    let pdf = stored_pdf(store, case, report_uuid).await?;
+    let bad = |m: &str| AppError::Input(vec![format!("{}: {m}", path.display())]);
+    if !path.is_absolute() {
+        return Err(bad("give the full path of the file to write"));
+    }
+    if path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() != Some("pdf") {
+        return Err(bad("the file name must end in .pdf"));
+    }
+    if path.exists() {
+        return Err(bad("a file of that name exists already; choose another name"));
+    }
+    let dir = path.parent().filter(|d| d.is_dir()).ok_or_else(|| bad("the folder does not exist"))?;
+    let tmp =
+        dir.join(format!(".{}.part", path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()));
+    std::fs::write(&tmp, &pdf).map_err(|e| bad(&format!("cannot write: {e}")))?;
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        bad(&format!("cannot write: {e}"))
+    })
+}

@@ -1,0 +1,253 @@
+//! The report of a real case on a real SQLite file, checked with the tools a reader's side would
+//! use (qpdf, poppler's pdffonts, pdftotext, pdfinfo, pdfdetach, pdftoppm), and `verify`.
+
+use std::path::Path;
+use std::process::Command;
+
+use recontour_app::{add_photo, demo, photos, reports};
+use recontour_photo::synthetic;
+use recontour_report::Paper;
+use recontour_store::{CaseFields, Store};
+
+const TITLE: &str = "Škoda Octavia vs Müller's Golf, Łódź – Øresund";
+
+/// The demo case with names from four alphabets, a photo of the A4 with its overlay saved (and
+/// the crush typed in), and `extra` more photos.
+async fn case(dir: &Path, extra: usize) -> Store {
+    let (store, _) = Store::open(&dir.join("cases.sqlite"), "Dr. Jörg Müller").await.expect("open");
+    demo::seed_demo_case(&store).await.expect("seed");
+    let mut f: CaseFields = store.case(demo::DEMO_CASE).await.expect("case").fields;
+    f.title = TITLE.into();
+    f.expert = Some("Dr. Jörg Müller".into());
+    f.court_ref = Some("Sąd Okręgowy w Łodzi, I C 123/26".into());
+    f.client = Some("Øresund Forsikring A/S".into());
+    store.update_case(demo::DEMO_CASE, &f).await.expect("edit");
+    let d = store.case_detail(demo::DEMO_CASE).await.expect("case");
+    let run = &d.runs[0];
+    let view = recontour_app::run_view(&store, &run.uuid).await.expect("run");
+    let a4 = view.result.vehicles.iter().find(|v| v.id == "a4").expect("a4");
+    let cam = synthetic::camera();
+    let png = recontour_photo::png::encode(&synthetic::wreck_photo(&a4.contour_final_m, &cam, 1200, 800), &[]);
+    let p = add_photo(&store, demo::DEMO_CASE, &png, "a4-rear.png", "A4 rear", Some("a4"), &[]).await.expect("photo");
+    let spec = serde_json::json!({
+        "format": "recontour-photo-points/1", "plane": "vehicle",
+        "points": synthetic::marker_points(&cam), "crush": { "crush_m": a4.crush_profile_m },
+    })
+    .to_string();
+    photos::case_overlay(&store, demo::DEMO_CASE, &p.photo.uuid, &run.uuid, "a4", &spec, true).await.expect("overlay");
+    for k in 0..extra {
+        // Different bytes for each: the wreck moved a little.
+        let c: Vec<[f64; 2]> = a4.contour_final_m.iter().map(|q| [q[0] + 0.05 * k as f64, q[1]]).collect();
+        let png = recontour_photo::png::encode(&synthetic::wreck_photo(&c, &cam, 2400, 1600), &[]);
+        add_photo(&store, demo::DEMO_CASE, &png, &format!("scene-{k}.png"), "scene", None, &[]).await.expect("photo");
+    }
+    store
+}
+
+fn tool(dir: &Path, args: &[&str]) -> String {
+    let o = Command::new(args[0])
+        .args(&args[1..])
+        .current_dir(dir)
+        .output()
+        .unwrap_or_else(|e| panic!("{}: {e} (scripts/setup-system.sh installs it)", args[0]));
+    assert!(
+        o.status.success(),
+        "{args:?}: {}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// The share of pixels darker than near-white on a greyscale PGM that pdftoppm wrote.
+fn ink(pgm: &[u8]) -> f64 {
+    // "P5\n<w> <h>\n255\n" then the pixels.
+    let mut fields = 0;
+    let mut i = 0;
+    while fields < 4 {
+        while pgm[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        while !pgm[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        fields += 1;
+    }
+    let px = &pgm[i + 1..];
+    px.iter().filter(|v| **v < 200).count() as f64 / px.len() as f64
+}
+
+#[tokio::test]
+async fn a_report_stands_up_to_the_readers_tools() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let store = case(dir.path(), 1).await;
+    let r = reports::build_report(&store, demo::DEMO_CASE, None, Paper::A4, Some("öbuv Sachverständiger".into()), true)
+        .await
+        .expect("report");
+    let pdf = dir.path().join("report.pdf");
+    std::fs::write(&pdf, &r.pdf).expect("write");
+    let p = pdf.to_str().expect("utf8");
+
+    assert!(tool(dir.path(), &["qpdf", "--check", p]).contains("No syntax or stream encoding errors"));
+    let fonts = tool(dir.path(), &["pdffonts", p]);
+    let rows: Vec<&str> = fonts.lines().skip(2).collect();
+    assert!(!rows.is_empty(), "{fonts}");
+    for row in rows {
+        let cols: Vec<&str> = row.split_whitespace().collect();
+        // name, type (two words), encoding, emb, sub, uni, object, generation
+        assert_eq!(cols[cols.len() - 5], "yes", "not embedded: {row}");
+    }
+    let info = tool(dir.path(), &["pdfinfo", p]);
+    assert!(info.contains("(A4)") && info.contains(TITLE) && info.contains("Dr. Jörg Müller"), "{info}");
+    assert!(tool(dir.path(), &["pdfdetach", "-list", p]).contains("3 embedded files"));
+
+    let text = tool(dir.path(), &["pdftotext", "-layout", p, "-"]);
+    let d = store.case_detail(demo::DEMO_CASE).await.expect("case");
+    let run = &d.runs[0];
+    let view = recontour_app::run_view(&store, &run.uuid).await.expect("run");
+    // Each delta-V as printed: in the summary, and in the results table's row.
+    let row = text.lines().find(|l| l.trim_start().starts_with("Delta-V (km/h)")).expect("the delta-V row");
+    for v in &view.result.vehicles {
+        let printed = format!("{:.1}", v.delta_v_kmh);
+        assert!(text.contains(&format!("delta-V {printed} km/h")), "{} delta-V not in the summary", v.id);
+        assert!(row.split_whitespace().any(|w| w == printed), "{} delta-V {printed} not in '{row}'", v.id);
+    }
+    for needle in [
+        demo::DEMO_CASE,
+        TITLE,
+        "Sąd Okręgowy w Łodzi",
+        "Øresund Forsikring",
+        &run.result_sha256,
+        &view.result.scenario_sha256,
+        &r.report_id,
+        "Page 1 of",
+        "Contents",
+        "Audit trail of the case",
+        "C3",
+    ] {
+        assert!(text.contains(needle), "'{needle}' is not in the text");
+    }
+    let pages: usize = info
+        .lines()
+        .find(|l| l.starts_with("Pages:"))
+        .and_then(|l| l.split_whitespace().nth(1))
+        .and_then(|n| n.parse().ok())
+        .expect("pages");
+    for k in 1..=pages {
+        assert!(text.contains(&format!("Page {k} of {pages}")), "page {k} has no 'Page {k} of {pages}'");
+    }
+    assert_eq!(
+        text.matches(&format!("Case {} · Report", demo::DEMO_CASE)).count(),
+        pages,
+        "the case number on every page"
+    );
+
+    tool(dir.path(), &["pdftoppm", "-r", "30", "-gray", p, "page"]);
+    let mut seen = 0;
+    for e in std::fs::read_dir(dir.path()).expect("dir") {
+        let e = e.expect("entry");
+        if e.file_name().to_string_lossy().starts_with("page") {
+            let share = ink(&std::fs::read(e.path()).expect("pgm"));
+            assert!(share > 0.003, "{:?} is blank ({share})", e.file_name());
+            seen += 1;
+        }
+    }
+    assert_eq!(seen, pages);
+
+    // Recorded in the case, byte for byte.
+    let rep = r.report.expect("recorded");
+    assert_eq!(rep.pdf_sha256, recontour_store::sha256_hex(&r.pdf));
+    assert_eq!(store.blob(&rep.pdf_sha256).await.expect("stored"), r.pdf);
+    assert_eq!(d.reports.len(), 1);
+}
+
+#[tokio::test]
+async fn letter_paper_is_letter() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let store = case(dir.path(), 0).await;
+    let r = reports::build_report(&store, demo::DEMO_CASE, None, Paper::Letter, None, false).await.expect("report");
+    assert!(r.report.is_none(), "not recorded when asked not to");
+    let pdf = dir.path().join("letter.pdf");
+    std::fs::write(&pdf, &r.pdf).expect("write");
+    let info = tool(dir.path(), &["pdfinfo", pdf.to_str().expect("utf8")]);
+    assert!(
+        info.lines().any(|l| l.starts_with("Page size:") && l.contains("612 x 792") && l.ends_with("(letter)")),
+        "{info}"
+    );
+}
+
+/// Replaces the bytes of one attachment, as someone editing the file would.
+fn alter(pdf: &[u8], name: &str, f: impl Fn(&str) -> String) -> Vec<u8> {
+    let mut doc = lopdf::Document::load_mem(pdf).expect("pdf");
+    let ids: Vec<lopdf::ObjectId> = doc.objects.keys().copied().collect();
+    for id in ids {
+        let fs =
+            doc.get_dictionary(id).ok().filter(|d| d.get(b"Type").and_then(|t| t.as_name()).ok() == Some(b"Filespec"));
+        let Some(fs) = fs else { continue };
+        if fs.get(b"F").and_then(|f| f.as_str()).ok() != Some(name.as_bytes()) {
+            continue;
+        }
+        let ef =
+            fs.get(b"EF").and_then(|e| e.as_dict()).expect("EF").get(b"F").and_then(|r| r.as_reference()).expect("ref");
+        let stream = doc.get_object_mut(ef).and_then(|o| o.as_stream_mut()).expect("stream");
+        let old = String::from_utf8(stream.get_plain_content().expect("content")).expect("utf8");
+        stream.set_plain_content(f(&old).into_bytes());
+    }
+    let mut out = Vec::new();
+    doc.save_to(&mut out).expect("save");
+    out
+}
+
+#[tokio::test]
+async fn verify_passes_on_a_fresh_report_and_names_what_was_altered() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let store = case(dir.path(), 0).await;
+    let r = reports::build_report(&store, demo::DEMO_CASE, None, Paper::A4, None, false).await.expect("report");
+    let v = recontour_report::verify::verify(&r.pdf).expect("readable");
+    assert!(v.ok(), "{:?}", v.checks);
+
+    // The result altered: the second delta-V in the file lowered (edited as text, as a forger
+    // would, so that every other number keeps its exact digits).
+    let dv = |t: &str| {
+        let key = "\"delta_v_kmh\":";
+        let at = t.match_indices(key).nth(1).expect("two vehicles").0 + key.len();
+        let end = at + t[at..].find(',').expect("more keys");
+        format!("{}9.0{}", &t[..at], &t[end..])
+    };
+    let bad = alter(&r.pdf, "result.json", dv);
+    let v = recontour_report::verify::verify(&bad).expect("readable");
+    assert!(!v.ok());
+    let failed: Vec<_> = v.checks.iter().filter(|c| !c.ok).collect();
+    assert!(failed.iter().any(|c| c.name.starts_with("result.json matches")), "{failed:?}");
+    assert!(
+        failed.iter().any(|c| c.name.starts_with("re-running") && c.detail.contains("delta_v_kmh: attached 9.0")),
+        "{failed:?}"
+    );
+
+    // The scenario altered and the manifest's hash forged to match: the printed hash and the
+    // re-run still disagree.
+    let faster = |t: &str| t.replacen("\"speed_kmh\":25.0", "\"speed_kmh\":30.0", 1);
+    let forged = alter(&r.pdf, "scenario.json", faster);
+    let new_sha = recontour_store::sha256_hex(
+        recontour_report::verify::attachments(&forged)
+            .expect("files")
+            .iter()
+            .find(|(n, _)| n == "scenario.json")
+            .expect("s")
+            .1
+            .as_slice(),
+    );
+    let forged = alter(&forged, "manifest.json", |t| {
+        let mut j: serde_json::Value = serde_json::from_str(t).expect("json");
+        j["scenario_file_sha256"] = serde_json::json!(new_sha);
+        serde_json::to_string(&j).expect("json")
+    });
+    let v = recontour_report::verify::verify(&forged).expect("readable");
+    let failed: Vec<&str> = v.checks.iter().filter(|c| !c.ok).map(|c| c.name.as_str()).collect();
+    assert!(failed.contains(&"the scenario.json SHA-256 is printed in the report"), "{failed:?}");
+    assert!(failed.iter().any(|n| n.starts_with("re-running")), "{failed:?}");
+    assert!(!failed.contains(&"scenario.json matches the manifest"), "{failed:?}");
+
+    // Not a report at all.
+    assert!(recontour_report::verify::verify(b"%PDF-1.4 nothing").is_err());
+}

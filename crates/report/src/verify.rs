@@ -1,0 +1,219 @@
+//! `recontour verify`: does a report still say what its run says?
+//!
+//! The attachments are read back, their hashes compared with the manifest and with the hashes
+//! printed on the pages, and the attached scenario is simulated again with this engine: the new
+//! result must be the attached one, byte for byte (the engine is deterministic); where it is not,
+//! the first differing JSON path is named.
+
+use lopdf::Object;
+use serde_json::Value;
+
+use crate::{MANIFEST_ATTACHMENT, Manifest, RESULT_ATTACHMENT, SCENARIO_ATTACHMENT};
+
+/// One check and what it found.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+pub struct Check {
+    pub name: String,
+    pub ok: bool,
+    pub detail: String,
+}
+
+#[derive(Clone, Debug, serde::Serialize)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+pub struct Verification {
+    pub manifest: Manifest,
+    pub checks: Vec<Check>,
+}
+
+impl Verification {
+    pub fn ok(&self) -> bool {
+        self.checks.iter().all(|c| c.ok)
+    }
+}
+
+fn name_of(o: &Object) -> String {
+    match o {
+        Object::String(b, _) if b.starts_with(&[0xFE, 0xFF]) => {
+            let u: Vec<u16> =
+                b[2..].chunks(2).filter(|c| c.len() == 2).map(|c| u16::from_be_bytes([c[0], c[1]])).collect();
+            String::from_utf16_lossy(&u)
+        }
+        Object::String(b, _) => String::from_utf8_lossy(b).into_owned(),
+        _ => String::new(),
+    }
+}
+
+fn collect(doc: &lopdf::Document, node: &lopdf::Dictionary, out: &mut Vec<(String, Vec<u8>)>) -> lopdf::Result<()> {
+    if let Ok(arr) = node.get_deref(b"Names", doc).and_then(Object::as_array) {
+        for pair in arr.chunks(2) {
+            if pair.len() < 2 {
+                continue;
+            }
+            let fs = doc.dereference(&pair[1])?.1.as_dict()?;
+            let ef = fs.get_deref(b"EF", doc)?.as_dict()?;
+            let st = ef.get_deref(b"UF", doc).or_else(|_| ef.get_deref(b"F", doc))?.as_stream()?;
+            out.push((name_of(&pair[0]), st.get_plain_content()?));
+        }
+    }
+    if let Ok(kids) = node.get_deref(b"Kids", doc).and_then(Object::as_array) {
+        for k in kids {
+            collect(doc, doc.dereference(k)?.1.as_dict()?, out)?;
+        }
+    }
+    Ok(())
+}
+
+/// The files attached to a PDF, by name.
+pub fn attachments(pdf: &[u8]) -> Result<Vec<(String, Vec<u8>)>, String> {
+    let doc = lopdf::Document::load_mem(pdf).map_err(|e| format!("not a readable PDF: {e}"))?;
+    let tree = doc
+        .catalog()
+        .and_then(|c| c.get_deref(b"Names", &doc))
+        .and_then(Object::as_dict)
+        .and_then(|n| n.get_deref(b"EmbeddedFiles", &doc))
+        .and_then(Object::as_dict)
+        .map_err(|_| {
+            "the PDF has no attached files (not a Recontour report, or its attachments were removed)".to_string()
+        })?;
+    let mut out = Vec::new();
+    collect(&doc, tree, &mut out).map_err(|e| format!("an attachment cannot be read: {e}"))?;
+    Ok(out)
+}
+
+/// The text of every page, concatenated (printpdf's parser decodes the embedded font's ToUnicode).
+fn page_text(pdf: &[u8]) -> Result<String, String> {
+    let mut w = Vec::new();
+    let doc = printpdf::PdfDocument::parse(pdf, &printpdf::PdfParseOptions::default(), &mut w)
+        .map_err(|e| format!("the pages cannot be read: {e}"))?;
+    Ok(doc.extract_text().into_iter().flatten().collect::<Vec<_>>().join(""))
+}
+
+/// The first place where two JSON values differ, as a path, with both values.
+pub fn first_difference(a: &Value, b: &Value, path: &str) -> Option<String> {
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            for (k, v) in x {
+                let p = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
+                match y.get(k) {
+                    Some(w) => {
+                        if let Some(d) = first_difference(v, w, &p) {
+                            return Some(d);
+                        }
+                    }
+                    None => return Some(format!("{p}: only in the attached result")),
+                }
+            }
+            y.keys().find(|k| !x.contains_key(*k)).map(|k| format!("{path}.{k}: only in the re-run"))
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            for (i, (v, w)) in x.iter().zip(y).enumerate() {
+                if let Some(d) = first_difference(v, w, &format!("{path}[{i}]")) {
+                    return Some(d);
+                }
+            }
+            (x.len() != y.len()).then(|| format!("{path}: {} entries attached, {} in the re-run", x.len(), y.len()))
+        }
+        _ => (a != b).then(|| format!("{path}: attached {a}, re-run gives {b}")),
+    }
+}
+
+/// Verifies a report's bytes.
+pub fn verify(pdf: &[u8]) -> Result<Verification, String> {
+    let files = attachments(pdf)?;
+    let get = |n: &str| files.iter().find(|(k, _)| k == n).map(|(_, v)| v.as_slice());
+    let missing: Vec<&str> = [MANIFEST_ATTACHMENT, SCENARIO_ATTACHMENT, RESULT_ATTACHMENT]
+        .into_iter()
+        .filter(|n| get(n).is_none())
+        .collect();
+    if !missing.is_empty() {
+        return Err(format!("the attachment(s) {} are missing", missing.join(", ")));
+    }
+    let (m, s, r) = (
+        get(MANIFEST_ATTACHMENT).unwrap_or(&[]),
+        get(SCENARIO_ATTACHMENT).unwrap_or(&[]),
+        get(RESULT_ATTACHMENT).unwrap_or(&[]),
+    );
+    let manifest: Manifest =
+        serde_json::from_slice(m).map_err(|e| format!("{MANIFEST_ATTACHMENT} cannot be read: {e}"))?;
+    let mut checks = Vec::new();
+    let mut hash_check = |name: &str, bytes: &[u8], want: &str| {
+        let got = recontour_store::sha256_hex(bytes);
+        checks.push(Check {
+            name: format!("{name} matches the manifest"),
+            ok: got == want,
+            detail: if got == want { got } else { format!("SHA-256 {got}, the manifest says {want}") },
+        });
+    };
+    hash_check(SCENARIO_ATTACHMENT, s, &manifest.scenario_file_sha256);
+    hash_check(RESULT_ATTACHMENT, r, &manifest.result_file_sha256);
+
+    match page_text(pdf) {
+        Ok(text) => {
+            let squashed: String = text.chars().filter(|c| !c.is_whitespace()).collect();
+            for (what, h) in [
+                ("scenario.json SHA-256", &manifest.scenario_file_sha256),
+                ("result.json SHA-256", &manifest.result_file_sha256),
+                ("canonical scenario SHA-256", &manifest.scenario_sha256),
+            ] {
+                let ok = squashed.contains(h.as_str());
+                checks.push(Check {
+                    name: format!("the {what} is printed in the report"),
+                    ok,
+                    detail: if ok { h.clone() } else { format!("{h} is not on any page") },
+                });
+            }
+        }
+        Err(e) => checks.push(Check { name: "the printed hashes".into(), ok: false, detail: e }),
+    }
+
+    let rerun = (|| -> Result<(String, String), String> {
+        let text = std::str::from_utf8(s).map_err(|_| "scenario.json is not UTF-8".to_string())?;
+        let scenario = recontour_engine::json::parse_scenario(text)
+            .map_err(|es| es.iter().map(|e| format!("scenario.json: {e}")).collect::<Vec<_>>().join("; "))?;
+        let result = recontour_engine::simulate(
+            &scenario,
+            &recontour_engine::RunOptions { history: manifest.history },
+            &mut recontour_engine::NoObserver,
+        )
+        .map_err(|e| format!("the attached scenario does not run: {e}"))?;
+        let json = serde_json::to_string(&result).map_err(|e| e.to_string())?;
+        Ok((json, result.scenario_sha256))
+    })();
+    match rerun {
+        Ok((json, canonical)) => {
+            let same = json.as_bytes() == r;
+            let detail = if same {
+                format!("{} {} gives the attached result, byte for byte", manifest.engine, env!("CARGO_PKG_VERSION"))
+            } else {
+                let a: Result<Value, _> = serde_json::from_slice(r);
+                let b: Result<Value, _> = serde_json::from_str(&json);
+                match (a, b) {
+                    (Ok(a), Ok(b)) => {
+                        first_difference(&a, &b, "").unwrap_or_else(|| "the same values written differently".into())
+                    }
+                    _ => "result.json is not valid JSON".into(),
+                }
+            };
+            checks.push(Check {
+                name: "re-running the attached scenario gives the attached result".into(),
+                ok: same,
+                detail,
+            });
+            checks.push(Check {
+                name: "the canonical scenario hash".into(),
+                ok: canonical == manifest.scenario_sha256,
+                detail: if canonical == manifest.scenario_sha256 {
+                    canonical
+                } else {
+                    format!(
+                        "the attached scenario hashes to {canonical}, the manifest says {}",
+                        manifest.scenario_sha256
+                    )
+                },
+            });
+        }
+        Err(e) => checks.push(Check { name: "re-running the attached scenario".into(), ok: false, detail: e }),
+    }
+    Ok(Verification { manifest, checks })
+}

@@ -1,0 +1,79 @@
+//! `recontour report` and `recontour verify` on a case built with the command line.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn run(db: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_recontour")).env("RECONTOUR_DB", db).args(args).output().expect("runs")
+}
+
+fn ok(db: &Path, args: &[&str]) -> String {
+    let o = run(db, args);
+    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn example() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/scenarios/paper-rear-end-fiorino-a4.json")
+}
+
+#[test]
+fn a_report_is_recorded_and_verifies_and_a_damaged_one_does_not() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let db = dir.path().join("cases.sqlite");
+    let pdf = dir.path().join("report.pdf");
+    let p = pdf.to_str().expect("utf8");
+    ok(&db, &["case", "new", "K-7", "--title", "Rear end on the Øresund bridge", "--expert", "Åsa Ødegård"]);
+    // No run yet: a clear message, exit 2, no file.
+    let o = run(&db, &["report", "K-7", "--out", p]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no RODM run"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!pdf.exists());
+
+    ok(&db, &["run", "K-7", example().to_str().expect("utf8")]);
+    let out = ok(&db, &["report", "K-7", "--out", p, "--paper", "letter"]);
+    assert!(out.contains("recorded in the case"), "{out}");
+    assert!(ok(&db, &["case", "show", "K-7"]).contains("report"), "the case lists its report");
+    let v = ok(&db, &["verify", p]);
+    assert!(v.contains("verified") && !v.contains("FAIL"), "{v}");
+    let json: serde_json::Value = serde_json::from_str(
+        &ok(&db, &["verify", p, "--json"])
+            .lines()
+            .take_while(|l| !l.ends_with("verified"))
+            .collect::<Vec<_>>()
+            .join("\n"),
+    )
+    .expect("json");
+    assert!(json["checks"].as_array().is_some_and(|c| c.len() >= 7), "{json}");
+
+    // The result attachment swapped for another run's: verification fails, exit 1, naming it.
+    let mut doc = lopdf::Document::load_mem(&std::fs::read(&pdf).expect("read")).expect("pdf");
+    let ids: Vec<lopdf::ObjectId> = doc.objects.keys().copied().collect();
+    for id in ids {
+        if let Ok(s) = doc.get_object_mut(id).and_then(|o| o.as_stream_mut()) {
+            let Ok(content) = s.get_plain_content() else { continue };
+            let Ok(t) = String::from_utf8(content) else { continue };
+            if t.contains("recontour-result/1") {
+                // The first vehicle's impact speed, edited as text.
+                let key = "\"vs_kmh\":";
+                let at = t.find(key).expect("vs_kmh") + key.len();
+                let end = at + t[at..].find(',').expect("more keys");
+                s.set_plain_content(format!("{}35.0{}", &t[..at], &t[end..]).into_bytes());
+            }
+        }
+    }
+    let bad = dir.path().join("altered.pdf");
+    doc.save(&bad).expect("save");
+    let o = run(&db, &["verify", bad.to_str().expect("utf8")]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(1), "{text}");
+    assert!(text.contains("FAIL result.json matches the manifest"), "{text}");
+    assert!(text.contains("vs_kmh: attached 35.0"), "{text}");
+
+    // Not a report: exit 2 naming the file.
+    let junk = dir.path().join("junk.pdf");
+    std::fs::write(&junk, b"%PDF-1.7\nnot really").expect("write");
+    let o = run(&db, &["verify", junk.to_str().expect("utf8")]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("junk.pdf"));
+}
