@@ -339,6 +339,20 @@ async fn walk(c: &Client, tmp: &Path) -> Result<(), E> {
     // The pointer goes to the golf's middle, given relative to the scene's centre (WebDriver
     // does not point at SVG groups directly).
     find(c, r#"#scene-svg g[data-vehicle="golf"]"#).await?;
+    // The third vehicle's panel changes the layout: bring the scene into view and wait until the
+    // golf stays put for two frames, or the pointer may land where the golf was a moment ago.
+    let scene_el = find(c, "#scene-svg").await?;
+    c.execute("arguments[0].scrollIntoView({block: 'center'});", vec![serde_json::to_value(&scene_el)?]).await?;
+    wait_for("the scene layout to settle", || async {
+        Ok(c.execute(
+            "const g = () => JSON.stringify(document.querySelector('#scene-svg g[data-vehicle=\"golf\"]').getBoundingClientRect()); \
+             const a = g(); return new Promise(r => requestAnimationFrame(() => requestAnimationFrame(() => r(a === g()))));",
+            vec![],
+        )
+        .await?
+            == json!(true))
+    })
+    .await?;
     let offset: Vec<f64> = serde_json::from_value(
         c.execute(
             "const s = document.querySelector('#scene-svg').getBoundingClientRect(); \
