@@ -7,7 +7,7 @@ use recontour_photo::synthetic;
 use recontour_store::Store;
 
 fn bench(c: &mut Criterion) {
-    let rt = tokio::runtime::Builder::new_current_thread().build().expect("runtime");
+    let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().expect("runtime");
     let dir = tempfile::tempdir().expect("tmp");
     let store: Store = rt.block_on(async {
         let (store, _) = Store::open(&dir.path().join("cases.sqlite"), "bench").await.expect("open");
