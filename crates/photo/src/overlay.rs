@@ -28,7 +28,9 @@ pub const PNG_KEYWORD: &str = "recontour-overlay";
 /// The largest top view drawn, per side; a finer resolution over a large area is refused.
 pub const MAX_VIEW_SIDE_PX: u32 = 8000;
 
-static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
+/// DejaVu Sans (assets/fonts, with its licence): the one copy of the font in the build, also
+/// used by the synthetic photos and the PDF report.
+pub static DEJAVU_SANS: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
 
 /// The plane the points' coordinates are given in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -294,7 +296,7 @@ pub fn render(
 
     let h = fit.homography.clone();
     let mut rectified = rectify(photo, &h, &tv);
-    let font = FontRef::try_from_slice(FONT).map_err(|e| format!("the bundled font cannot be read: {e}"))?;
+    let font = FontRef::try_from_slice(DEJAVU_SANS).map_err(|e| format!("the bundled font cannot be read: {e}"))?;
     let line = (s * 0.025).clamp(2.0, 8.0);
     let layers = |to_px: &dyn Fn([f64; 2]) -> Option<[f64; 2]>, img: &mut RgbaImage, line: f64| {
         let mut layer = RgbaImage::new(img.width(), img.height());

@@ -13,8 +13,6 @@ use imageproc::point::Point;
 
 use crate::homography::{Correspondence, Homography, fit};
 
-static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
-
 /// The ground markers, in the vehicle frame (metres): four around a car-sized wreck and a fifth
 /// beside it, so that a fit from clicks has a point to spare and its errors mean something
 /// (four points always fit exactly).
@@ -63,7 +61,7 @@ pub fn wreck_photo(contour_m: &[[f64; 2]], cam: &Homography, width: u32, height:
             let c = (q[0].round() as i32, q[1].round() as i32);
             draw_filled_circle_mut(&mut img, c, 11, Rgba([255, 220, 0, 255]));
             draw_filled_circle_mut(&mut img, c, 3, Rgba([0, 0, 0, 255]));
-            if let Ok(font) = FontRef::try_from_slice(FONT) {
+            if let Ok(font) = FontRef::try_from_slice(crate::overlay::DEJAVU_SANS) {
                 draw_text_mut(
                     &mut img,
                     Rgba([0, 0, 0, 255]),
@@ -76,7 +74,7 @@ pub fn wreck_photo(contour_m: &[[f64; 2]], cam: &Homography, width: u32, height:
             }
         }
     }
-    if let Ok(font) = FontRef::try_from_slice(FONT) {
+    if let Ok(font) = FontRef::try_from_slice(crate::overlay::DEJAVU_SANS) {
         draw_text_mut(
             &mut img,
             Rgba([200, 0, 0, 255]),

@@ -32,7 +32,7 @@ pub const SCENARIO_ATTACHMENT: &str = "scenario.json";
 pub const RESULT_ATTACHMENT: &str = "result.json";
 pub const MANIFEST_ATTACHMENT: &str = "manifest.json";
 
-static REGULAR: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
+static REGULAR: &[u8] = recontour_photo::overlay::DEJAVU_SANS;
 static BOLD: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans-Bold.ttf");
 
 #[derive(Debug, thiserror::Error)]
