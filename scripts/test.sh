@@ -2,6 +2,8 @@
 # Sets up what is needed and runs every check and test of the project (what CI runs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# A one-off full build gains nothing from incremental state, which costs gigabytes of disk.
+export CARGO_INCREMENTAL=0
 
 ./scripts/setup-system.sh
 echo "== UI: npm packages from the lock file, unit tests (Vitest), build"
