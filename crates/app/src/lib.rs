@@ -10,6 +10,7 @@ pub mod companion;
 pub mod demo;
 pub mod photos;
 pub mod reports;
+pub mod studies;
 pub mod vehicles;
 
 use recontour_engine::{NoObserver, Observer, RunOptions, SimError};
@@ -59,15 +60,13 @@ pub struct RunOutcome {
     pub resolved: recontour_engine::Scenario,
 }
 
-/// Runs a scenario of a case with the RODM and records the run: the scenario version, the exact
-/// scenario simulated (library vehicles resolved from the store's library), the engine version
-/// and the result. A cancelled run records nothing.
-pub async fn run_scenario(
+/// The scenario a run or study of a case uses: its version (saved now when `source` is a new
+/// text) and the exact scenario to simulate, library vehicles resolved from the store's library.
+pub async fn load_scenario(
     store: &Store,
     case: &str,
     source: ScenarioSource<'_>,
-    observer: &mut dyn Observer,
-) -> Result<RunOutcome> {
+) -> Result<(ScenarioVersion, bool, recontour_engine::Scenario)> {
     let (version, new_version, text) = match source {
         ScenarioSource::Text { text, file } => {
             let s = recontour_engine::json::parse_scenario(text)
@@ -86,6 +85,19 @@ pub async fn run_scenario(
     let resolved = library
         .resolve(&scenario)
         .map_err(|e| AppError::Input(e.iter().map(|e| format!("scenario '{}': {e}", version.name)).collect()))?;
+    Ok((version, new_version, resolved))
+}
+
+/// Runs a scenario of a case with the RODM and records the run: the scenario version, the exact
+/// scenario simulated (library vehicles resolved from the store's library), the engine version
+/// and the result. A cancelled run records nothing.
+pub async fn run_scenario(
+    store: &Store,
+    case: &str,
+    source: ScenarioSource<'_>,
+    observer: &mut dyn Observer,
+) -> Result<RunOutcome> {
+    let (version, new_version, resolved) = load_scenario(store, case, source).await?;
     let started = Instant::now();
     let result =
         recontour_engine::simulate(&resolved, &RunOptions { history: true }, observer).map_err(|e| match e {

@@ -2,6 +2,7 @@
 //! case. Shared by `recontour report` and the desktop app.
 
 use recontour_photo::overlay::{OverlayRecord, PNG_KEYWORD};
+use recontour_report::studies::ReportStudy;
 use recontour_report::{Paper, ReportImage, ReportInput, ReportOptions};
 use recontour_store::{Report, Store};
 
@@ -83,6 +84,27 @@ pub async fn build_report(
         if is_overlay { overlays.push(img) } else { photos.push(img) }
     }
 
+    let studies = crate::studies::studies_of(store, case, &run.scenario_uuid)
+        .await?
+        .into_iter()
+        .map(|s| match s {
+            crate::studies::StudyView::Montecarlo { run, input, result } => ReportStudy::Montecarlo {
+                run_uuid: run.uuid,
+                created_at: run.created_at,
+                measured_rest: input
+                    .scenario
+                    .vehicles
+                    .iter()
+                    .map(|v| v.measured.as_ref().and_then(|m| m.rest).map(|r| [r.x_m, r.y_m]))
+                    .collect(),
+                result,
+            },
+            crate::studies::StudyView::Fit { run, result, .. } => {
+                ReportStudy::Fit { run_uuid: run.uuid, created_at: run.created_at, result }
+            }
+        })
+        .collect();
+
     let t = now_unix();
     let report_id =
         format!("{case}-R{}", recontour_report::utc_text(t).replace(['-', ' ', ':'], "").trim_end_matches("UTC"));
@@ -95,6 +117,7 @@ pub async fn build_report(
         result_json: &result_json,
         overlays,
         photos,
+        studies,
         options: ReportOptions { paper, qualification },
         report_id: report_id.clone(),
         created_unix_s: t,

@@ -251,3 +251,75 @@ async fn verify_passes_on_a_fresh_report_and_names_what_was_altered() {
     // Not a report at all.
     assert!(recontour_report::verify::verify(b"%PDF-1.4 nothing").is_err());
 }
+
+/// Studies of the reported scenario version are printed: the Monte Carlo percentiles, the fit,
+/// and their figures; a study of the run shows its delta-V p50 as the report prints it.
+#[tokio::test]
+async fn a_report_prints_the_studies_of_its_scenario() {
+    use recontour_app::ScenarioSource;
+    use recontour_app::studies;
+    use recontour_uncertainty::Unmonitored;
+    let dir = tempfile::tempdir().expect("tmp");
+    let (store, _) = Store::open(&dir.path().join("cases.sqlite"), "expert").await.expect("open");
+    demo::seed_demo_case(&store).await.expect("seed");
+    let d = store.case_detail(demo::DEMO_CASE).await.expect("case");
+    let run = d.runs[0].clone();
+    let view = recontour_app::run_view(&store, &run.uuid).await.expect("run");
+    let source = || ScenarioSource::Stored { name: &run.scenario_name, version: Some(run.scenario_version) };
+    let spec = recontour_uncertainty::montecarlo::parse_spec(
+        r#"{"format":"recontour-montecarlo/1","parameters":[
+            {"path":"/vehicles/0/velocity/speed_kmh","label":"speed of the Fiorino","distribution":{"kind":"uniform","min":23,"max":27}}]}"#,
+    )
+    .expect("spec");
+    let mc = studies::montecarlo(&store, demo::DEMO_CASE, source(), &spec, 12, 3, &Unmonitored).await.expect("mc");
+    let v0 = &view.scenario.vehicles[0].id;
+    let fit_spec = recontour_uncertainty::fit::parse_spec(
+        &serde_json::json!({
+            "format": "recontour-fit/1",
+            "unknowns": [{ "path": "/vehicles/0/velocity/speed_kmh", "label": "speed of the Fiorino", "min": 10, "max": 40, "start": 20 }],
+            "measurements": [{ "kind": "delta_v", "vehicle": v0, "delta_v_kmh": view.result.vehicles[0].delta_v_kmh, "sd_kmh": 1 }],
+            "sensitivity": [{ "path": "/environment/road_friction", "label": "road friction" }],
+            "max_evaluations": 60
+        })
+        .to_string(),
+    )
+    .expect("fit spec");
+    let fit = studies::fit(&store, demo::DEMO_CASE, source(), &fit_spec, &Unmonitored).await.expect("fit");
+    // Both are recorded as runs of that scenario version and read back as they were returned.
+    let back = studies::studies_of(&store, demo::DEMO_CASE, &run.scenario_uuid).await.expect("studies");
+    assert_eq!(back.len(), 2);
+    match &back[0] {
+        studies::StudyView::Montecarlo { result, input, .. } => {
+            assert_eq!(**result, mc.result);
+            assert_eq!((input.samples, input.seed), (12, 3));
+        }
+        other => panic!("first is not the Monte Carlo study: {other:?}"),
+    }
+
+    let r =
+        reports::build_report(&store, demo::DEMO_CASE, Some(&run.uuid), Paper::A4, None, false).await.expect("report");
+    let pdf = dir.path().join("report.pdf");
+    std::fs::write(&pdf, &r.pdf).expect("write");
+    let p = pdf.to_str().expect("utf8");
+    assert!(tool(dir.path(), &["qpdf", "--check", p]).contains("No syntax or stream encoding errors"));
+    let text = tool(dir.path(), &["pdftotext", "-layout", p, "-"]);
+    let p50 = mc.result.vehicles[0].delta_v_kmh.as_ref().expect("stats").p50;
+    let fitted = fit.result.unknowns[0].value;
+    assert!((fitted - view.scenario.vehicles[0].velocity.speed_kmh).abs() < 1.0, "fitted {fitted}");
+    for needle in [
+        "Uncertainty and backward reconstruction".to_string(),
+        "Monte Carlo study, 12 samples".into(),
+        "speed of the Fiorino".into(),
+        "uniform [23, 27]".into(),
+        format!("{p50:.1}"),
+        "Distribution of delta-V over the runs".into(),
+        "Rest positions of the vehicles' centres of gravity in 12 runs".into(),
+        "Backward reconstruction (fit)".into(),
+        format!("{fitted:.2}"),
+        format!("delta-V {v0} (km/h)"),
+        "road friction (from 0.8".into(),
+    ] {
+        assert!(text.contains(&needle), "'{needle}' is not in the report:\n{text}");
+    }
+    assert!(!text.contains("No uncertainty analysis"), "the placeholder is gone once studies exist");
+}

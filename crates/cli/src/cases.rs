@@ -162,7 +162,7 @@ pub enum AuditCommand {
     },
 }
 
-fn runtime() -> Result<tokio::runtime::Runtime, Failure> {
+pub(crate) fn runtime() -> Result<tokio::runtime::Runtime, Failure> {
     tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
@@ -173,7 +173,7 @@ fn store_failure(e: StoreError) -> Failure {
     app_failure(AppError::from(e))
 }
 
-fn app_failure(e: AppError) -> Failure {
+pub(crate) fn app_failure(e: AppError) -> Failure {
     match e {
         AppError::Input(lines) => {
             Failure::input(lines.iter().map(|l| format!("error: {l}")).collect::<Vec<_>>().join("\n"))
@@ -182,7 +182,7 @@ fn app_failure(e: AppError) -> Failure {
     }
 }
 
-async fn open(a: &StoreArgs) -> Result<Store, Failure> {
+pub(crate) async fn open(a: &StoreArgs) -> Result<Store, Failure> {
     let path = match &a.db {
         Some(p) => p.clone(),
         None => Store::default_path().map_err(store_failure)?,
@@ -438,26 +438,31 @@ pub fn photo(c: PhotoCommand, a: &StoreArgs) -> Result<(), Failure> {
 
 /// `recontour run CASE SCENARIO`: SCENARIO is a scenario file, or the name of one of the case's
 /// scenarios (`NAME` for the latest version, `NAME@3` for version 3).
+/// SCENARIO as the case commands take it: the text of a file, or a stored NAME or NAME@VERSION.
+pub(crate) fn scenario_source<'a>(scenario: &'a str, text: Option<&'a str>) -> Result<ScenarioSource<'a>, Failure> {
+    Ok(match text {
+        Some(t) => ScenarioSource::Text { text: t, file: scenario },
+        None => {
+            let (name, version) = match scenario.rsplit_once('@') {
+                Some((n, v)) => (
+                    n,
+                    Some(v.parse::<i64>().map_err(|_| {
+                        Failure::input(format!("error: {scenario}: the version after @ must be a number"))
+                    })?),
+                ),
+                None => (scenario, None),
+            };
+            ScenarioSource::Stored { name, version }
+        }
+    })
+}
+
 pub fn run(case: &str, scenario: &str, a: &StoreArgs) -> Result<(), Failure> {
     let path = Path::new(scenario);
     let text = if path.is_file() { Some(crate::read(path)?) } else { None };
     runtime()?.block_on(async {
         let store = open(a).await?;
-        let source = match &text {
-            Some(t) => ScenarioSource::Text { text: t, file: scenario },
-            None => {
-                let (name, version) = match scenario.rsplit_once('@') {
-                    Some((n, v)) => (
-                        n,
-                        Some(v.parse::<i64>().map_err(|_| {
-                            Failure::input(format!("error: {scenario}: the version after @ must be a number"))
-                        })?),
-                    ),
-                    None => (scenario, None),
-                };
-                ScenarioSource::Stored { name, version }
-            }
-        };
+        let source = scenario_source(scenario, text.as_deref())?;
         let r = recontour_app::run_scenario_quiet(&store, case, source).await;
         store.close().await;
         let r = r.map_err(app_failure)?;

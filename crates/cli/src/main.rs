@@ -32,7 +32,10 @@ macro_rules! say_raw {
 }
 
 mod cases;
+mod studies;
 mod summary;
+
+use studies::StudyArgs;
 mod vehicles;
 
 /// Vehicle accident reconstruction with a reduced-order impact model (RODM).
@@ -65,6 +68,51 @@ enum Command {
         /// A folder of the user's own vehicle files, besides the shipped library (repeatable).
         #[arg(long, value_name = "DIR")]
         library: Vec<PathBuf>,
+    },
+    /// Monte Carlo: run a scenario N times with uncertain inputs and report the spread.
+    ///
+    /// SPEC (`recontour-montecarlo/1`) gives scenario numbers, addressed by JSON Pointer, a
+    /// uniform, normal or triangular distribution. Prints percentiles (5, 50, 95) of delta-V, vf,
+    /// Ed and rest positions, and the fraction of samples within the measured rest positions and
+    /// crush. With `--case`, SCENARIO may be a stored scenario (NAME or NAME@VERSION) and the
+    /// study is recorded in the case. Exit codes: 0 success, 2 bad input, 1 other failures.
+    Montecarlo {
+        scenario: String,
+        #[arg(long, value_name = "SPEC.json")]
+        spec: PathBuf,
+        /// Number of samples.
+        #[arg(short = 'n', long = "samples", default_value_t = 1000)]
+        n: usize,
+        /// Seed of the random draws: the same seed gives the same result on any machine.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Write the `recontour-montecarlo-result/1` (with every sample) to this file.
+        #[arg(long, value_name = "RESULT.json")]
+        out: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+        #[command(flatten)]
+        study: StudyArgs,
+    },
+    /// Backward reconstruction: the unknowns (e.g. pre-impact speeds) that best reproduce the
+    /// measured rest positions, crush and EDR delta-V.
+    ///
+    /// UNKNOWNS (`recontour-fit/1`) lists the unknowns with bounds and starting guesses, and
+    /// optionally the measurements with their sds and the inputs whose influence to report.
+    Fit {
+        scenario: String,
+        #[arg(long, value_name = "UNKNOWNS.json")]
+        unknowns: PathBuf,
+        /// Write the `recontour-fit-result/1` to this file.
+        #[arg(long, value_name = "RESULT.json")]
+        out: Option<PathBuf>,
+        /// Write the fitted scenario (a `recontour-scenario/1`) to this file.
+        #[arg(long, value_name = "SCENARIO.json")]
+        scenario_out: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+        #[command(flatten)]
+        study: StudyArgs,
     },
     /// Browse the vehicle library: `vehicles list`, `vehicles show ID`.
     Vehicles {
@@ -230,6 +278,12 @@ fn main() -> ExitCode {
         Command::Simulate { scenario, out, history, json, library } => {
             simulate(&scenario, out.as_deref(), history, json, &library)
         }
+        Command::Montecarlo { scenario, spec, n, seed, out, json, study } => {
+            studies::montecarlo(&scenario, &spec, n, seed, out.as_deref(), json, &study)
+        }
+        Command::Fit { scenario, unknowns, out, scenario_out, json, study } => {
+            studies::fit(&scenario, &unknowns, out.as_deref(), scenario_out.as_deref(), json, &study)
+        }
         Command::Vehicles { command } => vehicles::run(command),
         Command::Case { command, store } => cases::case(command, &store),
         Command::Photo { command, store } => cases::photo(command, &store),
@@ -364,7 +418,18 @@ fn companion(
     let text = read(path)?;
     let (value, summary) = run(&text).map_err(|e| input_errors(path, &e))?;
     let value = value.map_err(|e| Failure::other(format!("error: cannot encode the result: {e}")))?;
-    let bytes = serde_json::to_vec_pretty(&value)
+    emit(&value, out, json, &summary, false)
+}
+
+/// Writes a result to `out` (whole or not at all), then prints it as JSON or its summary.
+pub(crate) fn emit<T: serde::Serialize>(
+    value: &T,
+    out: Option<&Path>,
+    json: bool,
+    summary: &str,
+    say_written: bool,
+) -> Result<(), Failure> {
+    let bytes = serde_json::to_vec_pretty(value)
         .map_err(|e| Failure::other(format!("error: cannot encode the result: {e}")))?;
     if let Some(out) = out {
         write_atomic(out, &bytes)?;
@@ -373,6 +438,9 @@ fn companion(
         say!("{}", String::from_utf8_lossy(&bytes));
     } else {
         say_raw!("{summary}");
+        if let (true, Some(out)) = (say_written, out) {
+            say!("result written to {}", out.display());
+        }
     }
     Ok(())
 }
@@ -387,18 +455,5 @@ fn simulate(path: &Path, out: Option<&Path>, history: bool, json: bool, library:
             recontour_engine::SimError::Input(errs) => input_errors(path, &errs),
             other => Failure::other(format!("error: {}: {other}", path.display())),
         })?;
-    let bytes = serde_json::to_vec_pretty(&result)
-        .map_err(|e| Failure::other(format!("error: cannot encode the result: {e}")))?;
-    if let Some(out) = out {
-        write_atomic(out, &bytes)?;
-    }
-    if json {
-        say!("{}", String::from_utf8_lossy(&bytes));
-    } else {
-        say_raw!("{}", summary::render(&scenario, &result));
-        if let Some(out) = out {
-            say!("result written to {}", out.display());
-        }
-    }
-    Ok(())
+    emit(&result, out, json, &summary::render(&scenario, &result), true)
 }

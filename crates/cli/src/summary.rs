@@ -216,3 +216,105 @@ pub fn overlay(r: &recontour_photo::overlay::OverlayRecord) -> String {
     }
     o
 }
+
+/// Percentiles per vehicle and how many samples end within the measurements.
+pub fn montecarlo(r: &recontour_uncertainty::montecarlo::McResult) -> String {
+    use recontour_uncertainty::stats::Stats;
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "Monte Carlo: {} samples (seed {}), {} completed, {} refused by the engine · engine {} · scenario sha256 {}",
+        r.samples_requested,
+        r.seed,
+        r.completed,
+        r.failed,
+        r.engine.version,
+        &r.scenario_sha256[..12.min(r.scenario_sha256.len())]
+    );
+    let _ = writeln!(o, "\n{:<34} {:>10} {:>10} {:>10}", "varied input", "p5", "p50", "p95");
+    for p in &r.parameters {
+        if let Some(s) = &p.stats {
+            let _ = writeln!(o, "{:<34} {:>10.3} {:>10.3} {:>10.3}", p.label, s.p5, s.p50, s.p95);
+        }
+    }
+    let _ = writeln!(o, "\n{:<10} {:<24} {:>10} {:>10} {:>10}", "vehicle", "quantity", "p5", "p50", "p95");
+    for v in &r.vehicles {
+        let rows: [(&str, &Option<Stats>); 6] = [
+            ("delta-V km/h", &v.delta_v_kmh),
+            ("vf km/h", &v.vf_kmh),
+            ("Ed kJ", &v.deformation_energy_j),
+            ("rest x m", &v.rest_x_m),
+            ("rest y m", &v.rest_y_m),
+            ("rest heading deg", &v.rest_heading_deg),
+        ];
+        for (name, s) in rows {
+            if let Some(s) = s {
+                let k = if name == "Ed kJ" { 1e-3 } else { 1.0 };
+                let _ =
+                    writeln!(o, "{:<10} {:<24} {:>10.2} {:>10.2} {:>10.2}", v.id, name, s.p5 * k, s.p50 * k, s.p95 * k);
+            }
+        }
+        if v.not_at_rest > 0 {
+            let _ = writeln!(o, "{:<10} still moving at the end of the run in {} samples", v.id, v.not_at_rest);
+        }
+        let pct = |f: Option<f64>| f.map_or("not measured".to_string(), |f| format!("{:.1} %", 100.0 * f));
+        let _ = writeln!(
+            o,
+            "{:<10} within the measured rest position: {} · within the measured crush: {}",
+            v.id,
+            pct(v.within_rest_fraction),
+            pct(v.within_crush_fraction)
+        );
+    }
+    if let Some(f) = r.within_all_fraction {
+        let _ = writeln!(o, "\nwithin every measurement: {:.1} % of the completed samples", 100.0 * f);
+    }
+    o
+}
+
+/// The fitted unknowns, the residuals and the sensitivities.
+pub fn fit(r: &recontour_uncertainty::fit::FitResult) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "Backward fit: {} ({}), {} evaluations, cost {:.4} · engine {}",
+        if r.converged { "converged" } else { "NOT converged" },
+        r.termination,
+        r.evaluations,
+        r.cost,
+        r.engine.version
+    );
+    let _ = writeln!(o, "\n{:<34} {:>10} {:>10} {:>10} {:>18}", "unknown", "start", "fitted", "± 1 se", "bounds");
+    for u in &r.unknowns {
+        let se = u.standard_error.map_or("—".to_string(), |s| format!("{s:.3}"));
+        let _ = writeln!(
+            o,
+            "{:<34} {:>10.3} {:>10.3} {:>10} {:>18}{}",
+            u.label,
+            u.start,
+            u.value,
+            se,
+            format!("[{}, {}]", u.min, u.max),
+            if u.at_bound { "  AT A BOUND" } else { "" }
+        );
+    }
+    let _ = writeln!(o, "\n{:<24} {:>10} {:>10} {:>8} {:>10}", "measurement", "measured", "computed", "sd", "(c-m)/sd");
+    for x in &r.residuals {
+        let c = x.computed.map_or("—".to_string(), |c| format!("{c:.3}"));
+        let _ = writeln!(
+            o,
+            "{:<24} {:>10.3} {:>10} {:>8.3} {:>10.2} {}",
+            x.measurement, x.measured, c, x.sd, x.normalised, x.unit
+        );
+        if let Some(n) = &x.note {
+            let _ = writeln!(o, "    {n}");
+        }
+    }
+    let _ = writeln!(o, "\nsensitivity: {}", r.sensitivity.note);
+    for i in &r.sensitivity.to_inputs {
+        let changes: Vec<String> =
+            i.change.iter().zip(&r.unknowns).map(|(c, u)| format!("{} {:+.3}", u.label, c)).collect();
+        let _ = writeln!(o, "  {} {:+} (from {}): {}", i.label, i.step, i.nominal, changes.join(", "));
+    }
+    o
+}

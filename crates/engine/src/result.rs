@@ -124,6 +124,11 @@ pub struct VehicleResult {
     /// Where the vehicle came to rest; `null` if it was still moving at `max_time_s` (or the road
     /// has no friction, so there is no run-out).
     pub rest: Option<Rest>,
+    /// Extension: where the vehicle is when the run ends: its rest position if it stopped, else
+    /// where it was at the last step (`t_s`). A backward fit uses it to tell how far off a run
+    /// that did not stop is. `null` only in results written before it existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end: Option<Rest>,
     /// Extension: computed rest minus measured rest (`measured.rest`), when both exist.
     pub rest_error: Option<RestError>,
     pub control_points: Vec<ControlPointResult>,

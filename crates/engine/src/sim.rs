@@ -1291,7 +1291,8 @@ fn run(
         tyre_j: tyre_work,
         residual_j: residual,
     };
-    let vehicles = (0..nv).map(|i| vehicle_result(s, i, &st.vr[i], &logs[i], &models[i], setup.gravity)).collect();
+    let vehicles =
+        (0..nv).map(|i| vehicle_result(s, i, &st.vr[i], &logs[i], &models[i], setup.gravity, st.t)).collect();
     let settings = Settings {
         time_step_ms: dt * 1000.0,
         max_time_s: setup.max_time,
@@ -1355,7 +1356,15 @@ fn run(
     })
 }
 
-fn vehicle_result(s: &Scenario, i: usize, v: &VehicleRun, log: &VehicleLog, m: &VehicleModel, g: f64) -> VehicleResult {
+fn vehicle_result(
+    s: &Scenario,
+    i: usize,
+    v: &VehicleRun,
+    log: &VehicleLog,
+    m: &VehicleModel,
+    g: f64,
+    t_end: f64,
+) -> VehicleResult {
     let ep = log.episodes.first();
     let (vs, vf, dvl, pdof, w0, w1, peak, mean, start, end) = match ep {
         Some(e) => {
@@ -1422,6 +1431,12 @@ fn vehicle_result(s: &Scenario, i: usize, v: &VehicleRun, log: &VehicleLog, m: &
             y_m: v.pos.y,
             heading_deg: wrap_deg(v.heading.to_degrees()),
             t_s: t,
+        }),
+        end: Some(Rest {
+            x_m: v.pos.x,
+            y_m: v.pos.y,
+            heading_deg: wrap_deg(v.heading.to_degrees()),
+            t_s: log.rest_t.filter(|_| v.at_rest).unwrap_or(t_end),
         }),
         rest_error: match (log.rest_t.filter(|_| v.at_rest), s.vehicles[i].measured.as_ref().and_then(|m| m.rest)) {
             (Some(_), Some(meas)) => Some(RestError {

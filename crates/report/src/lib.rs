@@ -14,6 +14,7 @@
 pub mod figures;
 pub mod layout;
 mod sections;
+pub mod studies;
 pub mod verify;
 
 use lopdf::{Object, Stream, StringFormat, dictionary};
@@ -72,6 +73,8 @@ pub struct ReportInput<'a> {
     pub result_json: &'a str,
     pub overlays: Vec<ReportImage>,
     pub photos: Vec<ReportImage>,
+    /// Monte Carlo studies and fits recorded for the run's scenario version, oldest first.
+    pub studies: Vec<studies::ReportStudy>,
     pub options: ReportOptions,
     pub report_id: String,
     /// Creation time: seconds since 1970 (UTC) and as printed.

@@ -9,7 +9,7 @@ use crate::ReportInput;
 use crate::figures::{Key, Shape, color, plan, plot};
 use crate::layout::{Align, Col, Layout, MARGIN, TocEntry, rgb, text_ops};
 
-fn f(v: f64, d: usize) -> String {
+pub(crate) fn f(v: f64, d: usize) -> String {
     let s = format!("{v:.d$}");
     if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
         s.trim_start_matches('-').to_string()
@@ -26,7 +26,7 @@ fn or_dash(s: &Option<String>) -> String {
     s.clone().filter(|s| !s.is_empty()).unwrap_or_else(|| "—".into())
 }
 
-fn col(title: &str, share: f32, align: Align) -> Col<'_> {
+pub(crate) fn col(title: &str, share: f32, align: Align) -> Col<'_> {
     Col { title, share, align }
 }
 
@@ -245,12 +245,7 @@ pub fn content(l: &mut Layout, input: &ReportInput, images: &[XObjectId]) {
 
     figures(l, input);
     pictures(l, input, images);
-    l.heading(1, "Uncertainty");
-    l.para(
-        "No uncertainty analysis (Monte Carlo or backward fit) has been recorded for this case. The figures above are \
-         the result of one run with the inputs of section 4; their sensitivity to those inputs has not been quantified \
-         in this report.",
-    );
+    crate::studies::section(l, &input.studies);
     appendix(l, input);
 }
 

@@ -24,6 +24,12 @@ contour_undeformed_m: Array<[number, number]>, zones: Array<string>,
  */
 rest: Rest | null, 
 /**
+ * Extension: where the vehicle is when the run ends: its rest position if it stopped, else
+ * where it was at the last step (`t_s`). A backward fit uses it to tell how far off a run
+ * that did not stop is. `null` only in results written before it existed.
+ */
+end?: Rest | null, 
+/**
  * Extension: computed rest minus measured rest (`measured.rest`), when both exist.
  */
 rest_error: RestError | null, control_points: Array<ControlPointResult>, 
