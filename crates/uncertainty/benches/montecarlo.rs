@@ -1,7 +1,6 @@
-//! Monte Carlo throughput on the two-car oblique offset example with tyres (impact and run-out to
-//! rest, 50 nodes per vehicle, dt = 5 ms): 1,000 samples per iteration on every core. The
-//! README's goal is for 10,000 samples; criterion needs ten iterations, so ten times this figure
-//! is the estimate, and `recontour montecarlo -n 10000` is timed once beside it.
+//! Monte Carlo on the two-car oblique offset example with tyres (impact and run-out to rest, 50
+//! nodes per vehicle, dt = 5 ms): 10,000 samples per iteration on every core, the README's goal.
+//! Criterion's minimum of ten iterations makes this a long benchmark (minutes).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use recontour_uncertainty::{Unmonitored, montecarlo};
@@ -26,8 +25,9 @@ fn samples(c: &mut Criterion) {
     let (s, spec) = (oblique(), spec());
     let mut g = c.benchmark_group("montecarlo");
     g.sample_size(10);
-    g.bench_function("1000 samples, oblique offset, impact and run-out, dt 5 ms", |b| {
-        b.iter(|| montecarlo::run(std::hint::black_box(&s), &spec, 1000, 1, &Unmonitored).expect("runs"))
+    g.warm_up_time(std::time::Duration::from_millis(1));
+    g.bench_function("10000 samples, oblique offset, impact and run-out, dt 5 ms", |b| {
+        b.iter(|| montecarlo::run(std::hint::black_box(&s), &spec, 10_000, 1, &Unmonitored).expect("runs"))
     });
     g.finish();
 }
