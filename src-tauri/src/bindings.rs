@@ -35,6 +35,12 @@ pub fn export_to(dir: &Path) -> Result<(), ts_rs::ExportError> {
         recontour_app::photos::CaseOverlay,
         recontour_photo::overlay::PointsSpec,
         recontour_report::verify::Verification,
+        crate::commands::StudyProgress,
+        recontour_app::studies::Study<recontour_uncertainty::montecarlo::McResult>,
+        recontour_app::studies::Study<recontour_uncertainty::fit::FitResult>,
+        recontour_app::studies::StudyView,
+        recontour_uncertainty::montecarlo::Spec,
+        recontour_uncertainty::fit::FitSpec,
     );
     Ok(())
 }

@@ -6,12 +6,15 @@ use std::time::{Duration, Instant};
 
 use recontour_app::companion::ImpulseCheck;
 use recontour_app::photos::{CaseOverlay, PhotoImage};
+use recontour_app::studies::{Study, StudyView};
 use recontour_app::vehicles::{DxfRequest, DxfVehicle, LibraryItem, LibraryVehicleView};
 use recontour_app::{AppError, LibraryVehicle, RunView, ScenarioSource};
 use recontour_engine::scenario::VehicleDef;
 use recontour_engine::{Observer, Progress};
 use recontour_report::verify::Verification;
 use recontour_store::{Case, CaseDetail, CaseFields, CaseFilter, CaseSummary, CaseVehicle, PhotoImport, Report};
+use recontour_uncertainty::fit::FitResult;
+use recontour_uncertainty::montecarlo::McResult;
 use serde::Serialize;
 use tauri::State;
 use tauri::ipc::Channel;
@@ -193,6 +196,104 @@ async fn run_scenario(
     Ok(RunView { run: outcome.run, scenario: outcome.resolved, result: outcome.result })
 }
 
+/// Where a study is: runs done of the expected total.
+#[derive(Clone, Copy, Debug, Serialize, ts_rs::TS)]
+pub struct StudyProgress {
+    pub done: usize,
+    pub total: usize,
+}
+
+/// Forwards a study's progress to the window (at most every 50 ms, and the last) and stops it
+/// when `cancel_run` was called.
+struct ChannelMonitor {
+    channel: Channel<StudyProgress>,
+    cancel: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    last: std::sync::Mutex<Option<Instant>>,
+}
+
+impl recontour_uncertainty::Monitor for ChannelMonitor {
+    fn progress(&self, done: usize, total: usize) {
+        let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
+        if done == total || last.is_none_or(|t| t.elapsed() >= Duration::from_millis(50)) {
+            *last = Some(Instant::now());
+            let _ = self.channel.send(StudyProgress { done, total });
+        }
+    }
+    fn cancelled(&self) -> bool {
+        self.cancel.load(Ordering::Relaxed)
+    }
+}
+
+fn spec_error(e: recontour_engine::InputError) -> UiError {
+    UiError { kind: "input".into(), messages: vec![format!("spec: {e}")] }
+}
+
+/// A Monte Carlo study of a stored scenario version, on rayon's threads, recorded in the case.
+#[tauri::command(rename_all = "snake_case")]
+#[allow(clippy::too_many_arguments)] // one per IPC argument
+async fn run_montecarlo(
+    state: State<'_, AppState>,
+    case_number: String,
+    scenario_name: String,
+    version: i64,
+    spec_json: String,
+    samples: usize,
+    seed: u64,
+    on_progress: Channel<StudyProgress>,
+) -> Res<Study<McResult>> {
+    let spec = recontour_uncertainty::montecarlo::parse_spec(&spec_json).map_err(spec_error)?;
+    state.cancel.store(false, Ordering::Relaxed);
+    let store = state.store.clone();
+    let monitor = ChannelMonitor { channel: on_progress, cancel: state.cancel.clone(), last: Default::default() };
+    tauri::async_runtime::spawn_blocking(move || {
+        tauri::async_runtime::block_on(recontour_app::studies::montecarlo(
+            &store,
+            &case_number,
+            ScenarioSource::Stored { name: &scenario_name, version: Some(version) },
+            &spec,
+            samples,
+            seed,
+            &monitor,
+        ))
+    })
+    .await
+    .map_err(|e| UiError { kind: "internal".into(), messages: vec![format!("the study stopped: {e}")] })?
+    .map_err(UiError::from)
+}
+
+/// A backward fit of a stored scenario version, recorded in the case.
+#[tauri::command(rename_all = "snake_case")]
+async fn run_fit(
+    state: State<'_, AppState>,
+    case_number: String,
+    scenario_name: String,
+    version: i64,
+    spec_json: String,
+    on_progress: Channel<StudyProgress>,
+) -> Res<Study<FitResult>> {
+    let spec = recontour_uncertainty::fit::parse_spec(&spec_json).map_err(spec_error)?;
+    state.cancel.store(false, Ordering::Relaxed);
+    let store = state.store.clone();
+    let monitor = ChannelMonitor { channel: on_progress, cancel: state.cancel.clone(), last: Default::default() };
+    tauri::async_runtime::spawn_blocking(move || {
+        tauri::async_runtime::block_on(recontour_app::studies::fit(
+            &store,
+            &case_number,
+            ScenarioSource::Stored { name: &scenario_name, version: Some(version) },
+            &spec,
+            &monitor,
+        ))
+    })
+    .await
+    .map_err(|e| UiError { kind: "internal".into(), messages: vec![format!("the study stopped: {e}")] })?
+    .map_err(UiError::from)
+}
+
+#[tauri::command(rename_all = "snake_case")]
+async fn get_study(state: State<'_, AppState>, run_uuid: String) -> Res<StudyView> {
+    Ok(recontour_app::studies::study_view(&state.store, &run_uuid).await?)
+}
+
 #[tauri::command(rename_all = "snake_case")]
 fn cancel_run(state: State<'_, AppState>) {
     state.cancel.store(true, Ordering::Relaxed);
@@ -292,6 +393,9 @@ pub fn handler() -> impl Fn(tauri::ipc::Invoke) -> bool + Send + Sync + 'static 
         run_scenario,
         cancel_run,
         get_run,
+        run_montecarlo,
+        run_fit,
+        get_study,
         impulse_check,
         photo_image,
         photo_overlay,

@@ -506,5 +506,75 @@ async fn photo_overlay(c: &Client, tmp: &Path) -> Result<(), E> {
     click(c, "#case-reports tr[data-report] button.report-verify").await?;
     find(c, r#"#report-verification[data-ok="yes"]"#).await?;
     screenshot(c, "13-report-verified").await?;
+    uncertainty(c, tmp, &result).await
+}
+
+/// Sets a textarea's text as typing would (the UI listens to `input`).
+async fn set_text(c: &Client, css: &str, text: &str) -> Result<(), E> {
+    let e = find(c, css).await?;
+    c.execute(
+        "arguments[0].value = arguments[1]; arguments[0].dispatchEvent(new Event('input', { bubbles: true }));",
+        vec![serde_json::to_value(&e)?, json!(text)],
+    )
+    .await?;
+    Ok(())
+}
+
+/// The demo case's Uncertainty tab: a Monte Carlo study from the starting spec (its p50 against
+/// `recontour montecarlo` with the same spec and seed), then a fit of the Fiorino's speed to its
+/// own delta-V from a start 15 km/h off; both recorded in the case.
+async fn uncertainty(c: &Client, tmp: &Path, result: &Value) -> Result<(), E> {
+    click(c, "#tab-uncertainty").await?;
+    wait_for("the starting Monte Carlo spec", || async {
+        Ok(find(c, "#mc-spec").await?.prop("value").await?.is_some_and(|v| v.contains("recontour-montecarlo/1")))
+    })
+    .await?;
+    let spec = find(c, "#mc-spec").await?.prop("value").await?.unwrap_or_default();
+    type_into(c, "#mc-samples", "40").await?;
+    type_into(c, "#mc-seed", "11").await?;
+    let started = Instant::now();
+    click(c, "#mc-run").await?;
+    find(c, "#mc-results").await?;
+    println!("Monte Carlo, 40 samples of the demo case, in the app: {:.2} s", started.elapsed().as_secs_f64());
+    let shown =
+        find(c, r#"#mc-table tr[data-vehicle="fiorino"][data-quantity="delta-V (km/h)"] .p50"#).await?.text().await?;
+    let spec_file = tmp.join("mc-spec.json");
+    std::fs::write(&spec_file, &spec)?;
+    let out = tmp.join("mc.json");
+    let status = Command::new(env_path("RECONTOUR_CLI"))
+        .arg("montecarlo")
+        .arg(repo().join("examples/scenarios/paper-rear-end-fiorino-a4.json"))
+        .args(["--spec"])
+        .arg(&spec_file)
+        .args(["-n", "40", "--seed", "11", "--out"])
+        .arg(&out)
+        .stdout(Stdio::null())
+        .status()?;
+    assert!(status.success(), "recontour montecarlo failed");
+    let cli: Value = serde_json::from_str(&std::fs::read_to_string(&out)?)?;
+    let p50 = cli["vehicles"][0]["delta_v_kmh"]["p50"].as_f64().ok_or("p50")?;
+    assert_eq!(shown, format!("{p50:.1}"), "the app's p50 against the command line's");
+    assert_eq!(find(c, "#study-progress-text").await?.text().await?, "40 / 40 runs");
+    find(c, "#mc-scatter circle").await?;
+    c.execute("document.querySelector('#mc-results').scrollIntoView({block: 'start'});", vec![]).await?;
+    screenshot(c, "14-montecarlo").await?;
+
+    let dv = result["vehicles"][0]["delta_v_kmh"].as_f64().ok_or("delta-V")?;
+    let fit = json!({
+        "format": "recontour-fit/1",
+        "unknowns": [{ "path": "/vehicles/0/velocity/speed_kmh", "label": "speed of the Fiorino", "min": 5, "max": 60, "start": 40 }],
+        "measurements": [{ "kind": "delta_v", "vehicle": "fiorino", "delta_v_kmh": dv, "sd_kmh": 1 }]
+    });
+    set_text(c, "#fit-spec", &fit.to_string()).await?;
+    click(c, "#fit-run").await?;
+    find(c, "#fit-results").await?;
+    let fitted: f64 = find(c, "#fit-unknowns .fitted").await?.text().await?.parse()?;
+    assert!((fitted - 25.0).abs() < 1.0, "fitted speed {fitted} km/h, the scenario's is 25");
+    wait_for("both studies in the list", || async {
+        Ok(c.find_all(Locator::Css("#study-list tbody tr")).await?.len() == 2)
+    })
+    .await?;
+    c.execute("document.querySelector('#fit-results').scrollIntoView({block: 'start'});", vec![]).await?;
+    screenshot(c, "15-fit").await?;
     Ok(())
 }

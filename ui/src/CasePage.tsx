@@ -12,6 +12,7 @@ import { OverlayPanel } from './Overlay';
 import { ReportsPanel } from './Reports';
 import { ResultsTab } from './Results';
 import { SceneTab } from './Scene';
+import { UncertaintyTab } from './Studies';
 import { fmt } from './units';
 
 const TABS = [
@@ -20,6 +21,7 @@ const TABS = [
   ['scene', 'Scene'],
   ['results', 'Results'],
   ['photos', 'Photos'],
+  ['uncertainty', 'Uncertainty'],
   ['audit', 'Audit'],
 ] as const;
 type Tab = (typeof TABS)[number][0];
@@ -107,6 +109,7 @@ export function CasePage({ number, onBack }: { number: string; onBack: () => voi
         </div>
         {tab === 'results' && <ResultsTab detail={detail} run={run} onOpen={openRun} onChanged={reload} />}
         {tab === 'photos' && <PhotosTab detail={detail} onChanged={reload} />}
+        {tab === 'uncertainty' && <UncertaintyTab detail={detail} onChanged={reload} />}
         {tab === 'audit' && <AuditTab detail={detail} />}
       </div>
     </div>

@@ -51,7 +51,13 @@ export function ResultsTab({
                 class={run?.run.uuid === r.uuid ? 'current' : ''}
                 // An impulse check is shown with the RODM run it checks, not opened on its own.
                 onClick={() => r.model === 'rodm' && onOpen(r.uuid)}
-                title={r.model === 'rodm' ? 'Open this run' : 'Impulse-model check: its numbers are shown under the RODM run it checks'}
+                title={
+                  r.model === 'rodm'
+                    ? 'Open this run'
+                    : r.model === 'impulse'
+                      ? 'Impulse-model check: its numbers are shown under the RODM run it checks'
+                      : 'A study: open it in the Uncertainty tab'
+                }
               >
                 <td class="mono">{r.uuid.slice(0, 8)}</td>
                 <td>{shortTime(r.created_at)}</td>

@@ -23,6 +23,11 @@ import type { Progress } from './bindings/Progress';
 import type { RunView } from './bindings/RunView';
 import type { UiError } from './bindings/UiError';
 import type { VehicleDef } from './bindings/VehicleDef';
+import type { McResult } from './bindings/McResult';
+import type { FitResult } from './bindings/FitResult';
+import type { StudyProgress } from './bindings/StudyProgress';
+import type { StudyView } from './bindings/StudyView';
+import type { Study } from './bindings/Study';
 
 /** Any rejection as a `UiError` (the commands reject with one; anything else is a fault). */
 export function toUiError(e: unknown): UiError {
@@ -73,3 +78,25 @@ export function runScenario(case_number: string, scenario_json: string, onProgre
   on_progress.onmessage = onProgress;
   return call<RunView>('run_scenario', { case_number, scenario_json, on_progress });
 }
+
+export function runMontecarlo(
+  case_number: string,
+  scenario_name: string,
+  version: number,
+  spec_json: string,
+  samples: number,
+  seed: number,
+  onProgress: (p: StudyProgress) => void,
+) {
+  const on_progress = new Channel<StudyProgress>();
+  on_progress.onmessage = onProgress;
+  return call<Study<McResult>>('run_montecarlo', { case_number, scenario_name, version, spec_json, samples, seed, on_progress });
+}
+
+export function runFit(case_number: string, scenario_name: string, version: number, spec_json: string, onProgress: (p: StudyProgress) => void) {
+  const on_progress = new Channel<StudyProgress>();
+  on_progress.onmessage = onProgress;
+  return call<Study<FitResult>>('run_fit', { case_number, scenario_name, version, spec_json, on_progress });
+}
+
+export const getStudy = (run_uuid: string) => call<StudyView>('get_study', { run_uuid });

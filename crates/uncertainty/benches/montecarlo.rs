@@ -1,6 +1,6 @@
 //! Monte Carlo on the two-car oblique offset example with tyres (impact and run-out to rest, 50
-//! nodes per vehicle, dt = 5 ms): 10,000 samples per iteration on every core, the README's goal.
-//! Criterion's minimum of ten iterations makes this a long benchmark (minutes).
+//! nodes per vehicle, dt = 5 ms), on every core: 1,000 samples per iteration. The README's goal is
+//! for 10,000 samples, ten times this; ten iterations of 10,000 would take about 20 minutes here.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use recontour_uncertainty::{Unmonitored, montecarlo};
@@ -26,8 +26,8 @@ fn samples(c: &mut Criterion) {
     let mut g = c.benchmark_group("montecarlo");
     g.sample_size(10);
     g.warm_up_time(std::time::Duration::from_millis(1));
-    g.bench_function("10000 samples, oblique offset, impact and run-out, dt 5 ms", |b| {
-        b.iter(|| montecarlo::run(std::hint::black_box(&s), &spec, 10_000, 1, &Unmonitored).expect("runs"))
+    g.bench_function("1000 samples, oblique offset, impact and run-out, dt 5 ms", |b| {
+        b.iter(|| montecarlo::run(std::hint::black_box(&s), &spec, 1000, 1, &Unmonitored).expect("runs"))
     });
     g.finish();
 }

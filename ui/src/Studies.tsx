@@ -1,0 +1,400 @@
+// The Uncertainty tab: Monte Carlo studies and backward fits of a stored scenario version, each
+// recorded in the case, with progress, cancel, percentiles, histograms and a scatter of rest positions.
+
+import { useEffect, useState } from 'preact/hooks';
+import { cancelRun, getStudy, runFit, runMontecarlo, scenarioJson } from './api';
+import type { CaseDetail } from './bindings/CaseDetail';
+import type { FitResult } from './bindings/FitResult';
+import type { McResult } from './bindings/McResult';
+import type { Stats } from './bindings/Stats';
+import type { StudyProgress } from './bindings/StudyProgress';
+import { shortTime } from './common';
+import { showError } from './errors';
+import { fitPoints, fitTemplate, histogramBars, montecarloTemplate } from './studies';
+
+const COLOURS = ['#1f5fbf', '#c0392b', '#1e8449', '#7d3c98'];
+
+export function UncertaintyTab({ detail, onChanged }: { detail: CaseDetail; onChanged: () => void }) {
+  const number = detail.case.case_number;
+  const versions = detail.scenarios;
+  const [chosen, setChosen] = useState(versions.length ? versions[versions.length - 1].uuid : '');
+  const version = versions.find((v) => v.uuid === chosen) ?? null;
+  const [mcSpec, setMcSpec] = useState('');
+  const [fitSpec, setFitSpec] = useState('');
+  const [samples, setSamples] = useState('500');
+  const [seed, setSeed] = useState('1');
+  const [busy, setBusy] = useState<'mc' | 'fit' | null>(null);
+  const [progress, setProgress] = useState<StudyProgress | null>(null);
+  const [mc, setMc] = useState<McResult | null>(null);
+  const [fit, setFit] = useState<FitResult | null>(null);
+  const [note, setNote] = useState('');
+
+  // Fresh starting specs whenever another scenario version is chosen.
+  useEffect(() => {
+    if (!version) return;
+    scenarioJson(number, version.name, version.version)
+      .then((t) => {
+        const s = JSON.parse(t);
+        setMcSpec(montecarloTemplate(s));
+        setFitSpec(fitTemplate(s));
+      })
+      .catch(showError);
+  }, [chosen]);
+
+  const studies = detail.runs.filter((r) => r.model === 'montecarlo' || r.model === 'fit');
+
+  const go = async (kind: 'mc' | 'fit') => {
+    if (!version) return;
+    setBusy(kind);
+    setProgress(null);
+    setNote('');
+    try {
+      if (kind === 'mc') {
+        const n = Number.parseInt(samples, 10);
+        const sd = Number.parseInt(seed, 10);
+        if (!(n >= 1 && n <= 1000000) || !(sd >= 0)) {
+          showError({ kind: 'input', messages: ['Samples must be a whole number from 1 to 1,000,000, and the seed a whole number ≥ 0.'] });
+          return;
+        }
+        const st = await runMontecarlo(number, version.name, version.version, mcSpec, n, sd, setProgress);
+        setMc(st.result);
+        setNote(`Study ${st.run.uuid} recorded in the case (${st.run.duration_ms.toFixed(0)} ms).`);
+      } else {
+        const st = await runFit(number, version.name, version.version, fitSpec, setProgress);
+        setFit(st.result);
+        setNote(`Fit ${st.run.uuid} recorded in the case (${st.run.duration_ms.toFixed(0)} ms).`);
+      }
+      onChanged();
+    } catch (e) {
+      showError(e);
+    } finally {
+      setBusy(null);
+    }
+  };
+
+  const open = async (uuid: string) => {
+    try {
+      const v = await getStudy(uuid);
+      if (v.kind === 'montecarlo') setMc(v.result);
+      else setFit(v.result);
+    } catch (e) {
+      showError(e);
+    }
+  };
+
+  if (versions.length === 0) return <p class="hint">Save and run a scenario first (Scene tab): studies vary a stored scenario version.</p>;
+
+  return (
+    <div class="studies">
+      <div class="toolbar">
+        <label class="field">
+          <span class="lbl">Scenario version</span>
+          <select id="study-scenario" class="study-scenario" value={chosen} onChange={(e) => setChosen(e.currentTarget.value)}>
+            {versions.map((v) => (
+              <option value={v.uuid}>
+                {v.name} v{v.version}
+              </option>
+            ))}
+          </select>
+        </label>
+        <span class="spacer" />
+        <progress id="study-progress" max={progress?.total ?? 1} value={progress?.done ?? 0} />
+        <span class="mono small" id="study-progress-text">
+          {progress ? `${progress.done} / ${progress.total} runs` : busy ? 'starting…' : ''}
+        </span>
+        <button id="study-cancel" disabled={!busy} onClick={() => cancelRun().catch(showError)}>
+          Cancel
+        </button>
+      </div>
+      {note && (
+        <p class="hint" id="study-note">
+          {note}
+        </p>
+      )}
+      {fit && <FitView r={fit} />}
+      {mc && <McView r={mc} />}
+      <div class="cols">
+        <div class="panel col-main">
+          <div class="panel-head">
+            <strong>Monte Carlo</strong>
+            <span class="hint">JSON Pointers into the scenario; distributions uniform, normal or triangular (docs/uncertainty.md)</span>
+          </div>
+          <textarea id="mc-spec" rows={12} class="mono" value={mcSpec} onInput={(e) => setMcSpec(e.currentTarget.value)} />
+          <div class="toolbar">
+            <label class="field">
+              <span class="lbl">Samples</span>
+              <input id="mc-samples" type="text" inputMode="numeric" value={samples} onInput={(e) => setSamples(e.currentTarget.value)} />
+            </label>
+            <label class="field">
+              <span class="lbl">Seed</span>
+              <input id="mc-seed" type="text" inputMode="numeric" value={seed} onInput={(e) => setSeed(e.currentTarget.value)} />
+            </label>
+            <button id="mc-run" class="primary" disabled={busy !== null} onClick={() => go('mc')}>
+              Run Monte Carlo
+            </button>
+          </div>
+        </div>
+        <div class="panel col-main">
+          <div class="panel-head">
+            <strong>Backward fit</strong>
+            <span class="hint">unknowns with bounds and starts; rest and crush from the scenario's measured values</span>
+          </div>
+          <textarea id="fit-spec" rows={12} class="mono" value={fitSpec} onInput={(e) => setFitSpec(e.currentTarget.value)} />
+          <div class="toolbar">
+            <button id="fit-run" class="primary" disabled={busy !== null} onClick={() => go('fit')}>
+              Fit unknowns
+            </button>
+          </div>
+        </div>
+      </div>
+      {studies.length > 0 && (
+        <div class="panel">
+          <div class="panel-head">
+            <strong>Recorded studies</strong>
+          </div>
+          <table class="grid" id="study-list">
+            <thead>
+              <tr>
+                <th>When</th>
+                <th>Kind</th>
+                <th>Scenario</th>
+                <th>Took</th>
+                <th />
+              </tr>
+            </thead>
+            <tbody>
+              {studies.map((r) => (
+                <tr>
+                  <td>{shortTime(r.created_at)}</td>
+                  <td>{r.model === 'fit' ? 'backward fit' : 'Monte Carlo'}</td>
+                  <td>
+                    {r.scenario_name} v{r.scenario_version}
+                  </td>
+                  <td class="mono">{(r.duration_ms / 1000).toFixed(1)} s</td>
+                  <td>
+                    <button type="button" class="small study-open" onClick={() => open(r.uuid)}>
+                      Show
+                    </button>
+                  </td>
+                </tr>
+              ))}
+            </tbody>
+          </table>
+        </div>
+      )}
+    </div>
+  );
+}
+
+/** Fixed decimals without a minus sign on a value that rounds to zero. */
+function fixed(x: number, d: number) {
+  const t = x.toFixed(d);
+  return /^-0(\.0+)?$/.test(t) ? t.slice(1) : t;
+}
+
+function pct(x: number | null) {
+  return x === null ? '—' : `${(100 * x).toFixed(1)} %`;
+}
+
+function McView({ r }: { r: McResult }) {
+  const rows: [string, string, Stats | null, number, number][] = [];
+  for (const v of r.vehicles) {
+    rows.push([v.id, 'delta-V (km/h)', v.delta_v_kmh, 1, 1]);
+    rows.push([v.id, 'vf (km/h)', v.vf_kmh, 1, 1]);
+    rows.push([v.id, 'Ed (kJ)', v.deformation_energy_j, 1e-3, 1]);
+    rows.push([v.id, 'rest x (m)', v.rest_x_m, 1, 2]);
+    rows.push([v.id, 'rest y (m)', v.rest_y_m, 1, 2]);
+    rows.push([v.id, 'rest heading (°)', v.rest_heading_deg, 1, 1]);
+  }
+  return (
+    <div class="panel" id="mc-results">
+      <div class="panel-head">
+        <strong>
+          Monte Carlo: {r.completed} of {r.samples_requested} runs (seed {r.seed})
+        </strong>
+        {r.failed > 0 && <span class="field-error">{r.failed} samples refused by the engine</span>}
+      </div>
+      <div class="cols">
+        <table class="grid mc-table" id="mc-table">
+          <thead>
+            <tr>
+              <th>Vehicle</th>
+              <th>Quantity</th>
+              <th>p5</th>
+              <th>p50</th>
+              <th>p95</th>
+            </tr>
+          </thead>
+          <tbody>
+            {rows
+              .filter((x) => x[2] !== null)
+              .map(([id, name, s, k, d]) => (
+                <tr data-vehicle={id} data-quantity={name}>
+                  <td>{id}</td>
+                  <td>{name}</td>
+                  <td class="mono">{fixed((s as Stats).p5 * k, d)}</td>
+                  <td class="mono p50">{fixed((s as Stats).p50 * k, d)}</td>
+                  <td class="mono">{fixed((s as Stats).p95 * k, d)}</td>
+                </tr>
+              ))}
+          </tbody>
+        </table>
+        <div>
+          {r.vehicles.map(
+            (v, j) =>
+              v.delta_v_kmh && (
+                <figure class="study-fig">
+                  <HistogramSvg s={v.delta_v_kmh} colour={COLOURS[j % COLOURS.length]} />
+                  <figcaption>
+                    delta-V of {v.id}: {v.delta_v_kmh.min.toFixed(1)}–{v.delta_v_kmh.max.toFixed(1)} km/h
+                  </figcaption>
+                </figure>
+              ),
+          )}
+        </div>
+        <figure class="study-fig">
+          <ScatterSvg r={r} />
+          <figcaption>Rest positions (one dot per run)</figcaption>
+        </figure>
+      </div>
+      <ul class="hint">
+        {r.vehicles.map((v) => (
+          <li>
+            {v.id}: {v.within_rest_fraction === null ? 'no rest position measured' : `within the measured rest position in ${pct(v.within_rest_fraction)}`};{' '}
+            {v.within_crush_fraction === null ? 'no crush measured' : `within the measured crush in ${pct(v.within_crush_fraction)}`}
+            {v.not_at_rest > 0 ? `; still moving at the end of ${v.not_at_rest} runs` : ''}
+          </li>
+        ))}
+        {r.within_all_fraction !== null && <li>within every measurement: {pct(r.within_all_fraction)}</li>}
+      </ul>
+    </div>
+  );
+}
+
+function HistogramSvg({ s, colour }: { s: Stats; colour: string }) {
+  const [w, h] = [260, 90];
+  return (
+    <svg width={w} height={h + 14} class="histogram" role="img">
+      {histogramBars(s.histogram, w, h).map((b) => (
+        <rect x={b.x} y={b.y} width={b.w} height={b.h} fill={colour} opacity={0.75}>
+          <title>{b.count} runs</title>
+        </rect>
+      ))}
+      <line x1={0} y1={h} x2={w} y2={h} stroke="#888" />
+      <text x={0} y={h + 12} font-size="10">
+        {s.histogram.edges[0].toFixed(1)}
+      </text>
+      <text x={w} y={h + 12} font-size="10" text-anchor="end">
+        {s.histogram.edges[s.histogram.edges.length - 1].toFixed(1)}
+      </text>
+    </svg>
+  );
+}
+
+function ScatterSvg({ r }: { r: McResult }) {
+  const [w, h] = [300, 220];
+  const shown = r.samples.slice(0, 2000);
+  const pts: [number, number][] = [];
+  for (const s of shown) for (const v of s.vehicles) if (v.rest) pts.push([v.rest.x_m, v.rest.y_m]);
+  const { map } = fitPoints(pts, w, h);
+  return (
+    <svg width={w} height={h} class="scatter" id="mc-scatter" role="img">
+      <rect x={0} y={0} width={w} height={h} fill="#fff" stroke="#ccd" />
+      {shown.flatMap((s) =>
+        s.vehicles.map((v, j) => {
+          if (!v.rest) return null;
+          const [x, y] = map([v.rest.x_m, v.rest.y_m]);
+          return <circle cx={x} cy={y} r={1.5} fill={COLOURS[j % COLOURS.length]} opacity={0.6} />;
+        }),
+      )}
+    </svg>
+  );
+}
+
+function FitView({ r }: { r: FitResult }) {
+  return (
+    <div class="panel" id="fit-results">
+      <div class="panel-head">
+        <strong>
+          Backward fit: {r.converged ? 'converged' : 'not converged'} after {r.evaluations} runs, cost {r.cost.toFixed(4)}
+        </strong>
+        <span class="hint">{r.termination}</span>
+      </div>
+      <table class="grid" id="fit-unknowns">
+        <thead>
+          <tr>
+            <th>Unknown</th>
+            <th>Start</th>
+            <th>Fitted</th>
+            <th>± 1 s.e.</th>
+            <th>Bounds</th>
+          </tr>
+        </thead>
+        <tbody>
+          {r.unknowns.map((u) => (
+            <tr data-path={u.path}>
+              <td>{u.label}</td>
+              <td class="mono">{u.start.toFixed(2)}</td>
+              <td class="mono fitted">{u.value.toFixed(2)}</td>
+              <td class="mono">{u.standard_error === null ? '—' : u.standard_error.toFixed(2)}</td>
+              <td class={u.at_bound ? 'field-error' : ''}>
+                [{u.min}, {u.max}]{u.at_bound ? ' at a bound' : ''}
+              </td>
+            </tr>
+          ))}
+        </tbody>
+      </table>
+      <table class="grid" id="fit-residuals">
+        <thead>
+          <tr>
+            <th>Measurement</th>
+            <th>Measured</th>
+            <th>Computed</th>
+            <th>s.d.</th>
+            <th>(c − m)/s.d.</th>
+          </tr>
+        </thead>
+        <tbody>
+          {r.residuals.map((x) => (
+            <tr>
+              <td>
+                {x.measurement} ({x.unit}){x.note ? ` — ${x.note}` : ''}
+              </td>
+              <td class="mono">{x.measured.toFixed(3)}</td>
+              <td class="mono">{x.computed === null ? '—' : x.computed.toFixed(3)}</td>
+              <td class="mono">{x.sd.toFixed(3)}</td>
+              <td class="mono">{fixed(x.normalised, 2)}</td>
+            </tr>
+          ))}
+        </tbody>
+      </table>
+      <p class="hint">{r.sensitivity.note}</p>
+      {r.sensitivity.identifiable && r.sensitivity.to_inputs.length > 0 && (
+        <table class="grid" id="fit-sensitivity">
+          <thead>
+            <tr>
+              <th>Input changed</th>
+              <th>By</th>
+              {r.unknowns.map((u) => (
+                <th>{u.label}</th>
+              ))}
+            </tr>
+          </thead>
+          <tbody>
+            {r.sensitivity.to_inputs.map((i) => (
+              <tr>
+                <td>
+                  {i.label} (from {i.nominal})
+                </td>
+                <td class="mono">{i.step > 0 ? `+${i.step}` : i.step}</td>
+                {i.change.map((c) => (
+                  <td class="mono">{c >= 0 ? `+${fixed(c, 2)}` : fixed(c, 2)}</td>
+                ))}
+              </tr>
+            ))}
+          </tbody>
+        </table>
+      )}
+    </div>
+  );
+}
