@@ -1,10 +1,11 @@
 //! The report of a case: gathered from the store, built by `recontour-report`, recorded in the
 //! case. Shared by `recontour report` and the desktop app.
 
+use rayon::prelude::*;
 use recontour_photo::overlay::{OverlayRecord, PNG_KEYWORD};
 use recontour_report::studies::ReportStudy;
 use recontour_report::{Paper, ReportImage, ReportInput, ReportOptions};
-use recontour_store::{Report, Store};
+use recontour_store::{CasePhoto, Report, Store};
 
 use crate::{AppError, Result, run_view};
 
@@ -49,40 +50,23 @@ pub async fn build_report(
     let view = run_view(store, &run.uuid).await?;
     let (_, scenario_json, result_json) = store.run_data(&run.uuid).await?;
 
-    let mut overlays = Vec::new();
-    let mut photos = Vec::new();
+    // The blobs first (the store is async), then every photo decoded and downsampled in
+    // parallel: that is most of a report's time.
+    let mut chosen = Vec::new();
     for p in &detail.photos {
-        let bytes = store.blob(&p.sha256).await?;
         let is_overlay = p.tags.iter().any(|t| t == "overlay");
         if is_overlay && !p.tags.iter().any(|t| *t == format!("run:{}", run.uuid)) {
             continue; // an overlay of another run
         }
-        let photo = recontour_photo::decode(&bytes, &p.original_name, &recontour_photo::Limits::default())
-            .map_err(|e| AppError::Input(vec![e.to_string()]))?;
-        let mut image = photo.upright;
-        if !is_overlay && image.width().max(image.height()) > PHOTO_PRINT_PX {
-            let k = f64::from(PHOTO_PRINT_PX) / f64::from(image.width().max(image.height()));
-            let (w, h) =
-                ((f64::from(image.width()) * k).round() as u32, (f64::from(image.height()) * k).round() as u32);
-            image = image::imageops::resize(&image, w.max(1), h.max(1), image::imageops::FilterType::Lanczos3);
-        }
-        let crush = recontour_photo::png::text(&bytes, PNG_KEYWORD)
-            .and_then(|t| serde_json::from_str::<OverlayRecord>(&t).ok())
-            .filter(|_| p.tags.iter().any(|t| t == "top-view"))
-            .and_then(|r| r.crush);
-        let img = ReportImage {
-            title: p.original_name.clone(),
-            caption: [p.caption.as_str(), p.exif_time.as_deref().unwrap_or("")]
-                .into_iter()
-                .filter(|s| !s.is_empty())
-                .collect::<Vec<_>>()
-                .join(", taken "),
-            sha256: p.sha256.clone(),
-            image,
-            crush,
-        };
-        if is_overlay { overlays.push(img) } else { photos.push(img) }
+        chosen.push((p, is_overlay, store.blob(&p.sha256).await?));
     }
+    let images: Vec<(bool, ReportImage)> = chosen
+        .par_iter()
+        .map(|(p, is_overlay, bytes)| report_image(p, *is_overlay, bytes).map(|img| (*is_overlay, img)))
+        .collect::<Result<_>>()?;
+    let (overlays, photos): (Vec<_>, Vec<_>) = images.into_iter().partition(|(o, _)| *o);
+    let overlays = overlays.into_iter().map(|(_, i)| i).collect();
+    let photos = photos.into_iter().map(|(_, i)| i).collect();
 
     let studies = crate::studies::studies_of(store, case, &run.scenario_uuid)
         .await?
@@ -175,4 +159,34 @@ pub async fn save_stored(store: &Store, case: &str, report_uuid: &str, path: &st
         let _ = std::fs::remove_file(&tmp);
         bad(&format!("cannot write: {e}"))
     })
+}
+
+/// A case photo as the report prints it: upright, photos (not overlays) downsampled for print.
+fn report_image(p: &CasePhoto, is_overlay: bool, bytes: &[u8]) -> Result<ReportImage> {
+    let photo = recontour_photo::decode(bytes, &p.original_name, &recontour_photo::Limits::default())
+        .map_err(|e| AppError::Input(vec![e.to_string()]))?;
+    let mut image = photo.upright;
+    if !is_overlay && image.width().max(image.height()) > PHOTO_PRINT_PX {
+        let k = f64::from(PHOTO_PRINT_PX) / f64::from(image.width().max(image.height()));
+        let (w, h) = ((f64::from(image.width()) * k).round() as u32, (f64::from(image.height()) * k).round() as u32);
+        // Area averaging: the right filter for a large reduction, and a tenth of Lanczos's
+        // time (which was two thirds of a ten-photo report).
+        image = image::imageops::thumbnail(&image, w.max(1), h.max(1));
+    }
+    let crush = recontour_photo::png::text(bytes, PNG_KEYWORD)
+        .and_then(|t| serde_json::from_str::<OverlayRecord>(&t).ok())
+        .filter(|_| p.tags.iter().any(|t| t == "top-view"))
+        .and_then(|r| r.crush);
+    let img = ReportImage {
+        title: p.original_name.clone(),
+        caption: [p.caption.as_str(), p.exif_time.as_deref().unwrap_or("")]
+            .into_iter()
+            .filter(|s| !s.is_empty())
+            .collect::<Vec<_>>()
+            .join(", taken "),
+        sha256: p.sha256.clone(),
+        image,
+        crush,
+    };
+    Ok(img)
 }

@@ -113,7 +113,13 @@ pub fn build(input: &ReportInput) -> Result<Vec<u8>, ReportError> {
     doc.resources.fonts.map.insert(bid.clone(), PdfFont::new(bold.clone()));
     let mut image_ids = Vec::new();
     for (k, img) in input.overlays.iter().chain(&input.photos).enumerate() {
-        let raw = RawImage::from_dynamic_image(image::DynamicImage::ImageRgba8(img.image.clone()))
+        // An opaque picture goes in as RGB: no soft mask, a quarter less to compress.
+        let dynamic = if img.image.pixels().all(|p| p.0[3] == 255) {
+            image::DynamicImage::ImageRgb8(image::DynamicImage::ImageRgba8(img.image.clone()).to_rgb8())
+        } else {
+            image::DynamicImage::ImageRgba8(img.image.clone())
+        };
+        let raw = RawImage::from_dynamic_image(dynamic)
             .map_err(|e| ReportError::Pdf(format!("image '{}': {e}", img.title)))?;
         let id = XObjectId(format!("Im{k}"));
         doc.resources.xobjects.map.insert(id.clone(), XObject::Image(raw));
