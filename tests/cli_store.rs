@@ -2,30 +2,11 @@
 //! writing at once, and a process killed in the middle of a large import.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-fn bin(db: &Path) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_recontour"));
-    c.env("RECONTOUR_DB", db).env("RECONTOUR_ACTOR", "test expert");
-    c
-}
+mod common;
 
-fn run(db: &Path, args: &[&str]) -> Output {
-    bin(db).args(args).output().expect("runs")
-}
-
-fn ok(db: &Path, args: &[&str]) -> String {
-    let o = run(db, args);
-    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn fails(db: &Path, args: &[&str], code: i32) -> String {
-    let o = run(db, args);
-    assert_eq!(o.status.code(), Some(code), "{args:?}: {}", String::from_utf8_lossy(&o.stdout));
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::cli::{bin, fails, ok, run};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -1,17 +1,10 @@
 //! `recontour report` and `recontour verify` on a case built with the command line.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::PathBuf;
 
-fn run(db: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_recontour")).env("RECONTOUR_DB", db).args(args).output().expect("runs")
-}
+mod common;
 
-fn ok(db: &Path, args: &[&str]) -> String {
-    let o = run(db, args);
-    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
+use common::cli::{ok, run};
 
 fn example() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/scenarios/paper-rear-end-fiorino-a4.json")

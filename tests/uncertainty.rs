@@ -4,8 +4,8 @@
 mod common;
 
 use std::path::Path;
-use std::process::{Command, Output};
 
+use common::cli::{ok, run};
 use common::*;
 use recontour_uncertainty::Unmonitored;
 use recontour_uncertainty::distribution::Distribution;
@@ -60,22 +60,6 @@ fn percentiles_of_collinear_delta_v_match_the_closed_form() {
         let ratio = smp.vehicles[1].delta_v_kmh / smp.vehicles[0].delta_v_kmh;
         assert!((ratio - m1 / m2).abs() < 1e-6, "sample {}: {ratio}", smp.index);
     }
-}
-
-fn bin(db: &Path) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_recontour"));
-    c.env("RECONTOUR_DB", db).env("RECONTOUR_ACTOR", "test expert");
-    c
-}
-
-fn run(db: &Path, args: &[&str]) -> Output {
-    bin(db).args(args).output().expect("runs")
-}
-
-fn ok(db: &Path, args: &[&str]) -> String {
-    let o = run(db, args);
-    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
-    String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
 fn p(path: &Path) -> &str {

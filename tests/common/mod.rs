@@ -1,6 +1,8 @@
 //! Builders shared by the cross-crate tests: synthetic test bodies and scenarios.
 #![allow(dead_code)]
 
+pub mod cli;
+
 use std::collections::BTreeMap;
 
 use recontour_engine::scenario::{

@@ -321,5 +321,5 @@ async fn a_report_prints_the_studies_of_its_scenario() {
     ] {
         assert!(text.contains(&needle), "'{needle}' is not in the report:\n{text}");
     }
-    assert!(!text.contains("No uncertainty analysis"), "the placeholder is gone once studies exist");
+    assert!(!text.contains("No uncertainty analysis"), "the no-studies paragraph must give way to the studies");
 }
