@@ -14,7 +14,7 @@ type M2 = Matrix2<f64>;
 type V = Vector2<f64>;
 
 /// The matrix: `diag[i]` = H(i,i); `upper[i]` = H(i, i+1 mod n); H(i+1, i) = upper[i]ᵀ.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct BlockCyclic {
     pub diag: Vec<M2>,
     pub upper: Vec<M2>,

@@ -58,6 +58,9 @@ pub struct Workspace {
     window: Windowed,
     seed: Vec<bool>,
     rods: Vec<usize>,
+    moved: Vec<usize>,
+    /// The force solve's cache of this contour (loading tangent), kept between steps.
+    pub force_cache: GradientCache,
 }
 
 impl Workspace {
@@ -70,6 +73,8 @@ impl Workspace {
             window: Windowed::default(),
             seed: vec![false; n],
             rods: Vec::new(),
+            moved: Vec::new(),
+            force_cache: GradientCache::new(n),
         }
     }
 }
@@ -79,10 +84,19 @@ impl Workspace {
 /// to them are evaluated again. The force solve's Newton steps move only the chains a dent drags
 /// (see [`crate::cyclic::Windowed`]), a fraction of the contour. Each node's sum is formed in the
 /// order [`Springs::internal_gradient`] forms it, so the values are the same to the bit.
-#[derive(Clone, Debug)]
+///
+/// A cache kept across calls ([`GradientCache::sync`]) also remembers the displacement and the
+/// spring laws each node was evaluated with, so the next call evaluates only the nodes that
+/// changed since: between two steps that is the dent, not the contour.
+#[derive(Clone, Debug, Default)]
 pub struct GradientCache {
     /// Which slope a spring on its kink contributes to the tangent (see `Springs::spring_tangent`).
     unloading: bool,
+    /// Displacement of each node and key of each spring's laws when they were last evaluated.
+    at: Vec<V2>,
+    laws: Vec<[f64; 3]>,
+    /// Whether every term has been evaluated once.
+    valid: bool,
     spring_g: Vec<V2>,
     /// Magnitude of each spring's normal force.
     spring_f: Vec<f64>,
@@ -106,6 +120,9 @@ impl GradientCache {
     pub fn with_tangent(n: usize, unloading: bool) -> GradientCache {
         GradientCache {
             unloading,
+            at: Vec::new(),
+            laws: Vec::new(),
+            valid: false,
             spring_f: vec![0.0; 2 * n],
             spring_g: vec![V2::zeros(); 2 * n],
             spring_h: vec![Matrix2::zeros(); 2 * n],
@@ -121,9 +138,38 @@ impl GradientCache {
     /// Evaluates every term at `u`.
     pub fn compute_all(&mut self, sp: &Springs, u: &[V2]) {
         let n = u.len();
+        if self.grad.len() != n {
+            *self = GradientCache::with_tangent(n, self.unloading);
+        }
+        self.at.clear();
+        self.at.resize(n, V2::zeros());
+        self.laws.clear();
+        self.laws.extend(sp.branches.iter().map(law_key));
         self.node_dirty.iter_mut().for_each(|x| *x = true);
         self.rod_dirty.iter_mut().for_each(|x| *x = true);
         self.refresh(sp, u, 0..n);
+        self.valid = true;
+    }
+
+    /// Brings every term up to date for `u` and the laws of `sp`, evaluating again only the
+    /// nodes whose displacement or spring laws changed since the last evaluation (and the rods
+    /// next to them). The values are those [`GradientCache::compute_all`] would give, to the bit.
+    pub fn sync(&mut self, sp: &Springs, u: &[V2], moved: &mut Vec<usize>) {
+        let n = u.len();
+        if !self.valid || self.grad.len() != n || self.laws.len() != sp.branches.len() {
+            self.compute_all(sp, u);
+            return;
+        }
+        moved.clear();
+        for i in 0..n {
+            let keys = [law_key(&sp.branches[2 * i]), law_key(&sp.branches[2 * i + 1])];
+            if self.at[i] != u[i] || self.laws[2 * i] != keys[0] || self.laws[2 * i + 1] != keys[1] {
+                self.laws[2 * i] = keys[0];
+                self.laws[2 * i + 1] = keys[1];
+                moved.push(i);
+            }
+        }
+        self.update(sp, u, moved);
     }
 
     /// Evaluates again the terms that depend on the nodes `moved` (the others must not have moved
@@ -145,6 +191,9 @@ impl GradientCache {
                 for s in [2 * i, 2 * i + 1] {
                     (self.spring_g[s], self.spring_f[s], self.spring_h[s]) = sp.spring_terms(s, u[i], self.unloading);
                 }
+            }
+            if let Some(a) = self.at.get_mut(i) {
+                *a = u[i];
             }
             for k in [(i + n - 1) % n, i] {
                 if self.rod_dirty[k] {
@@ -191,6 +240,14 @@ impl GradientCache {
     pub fn max_spring_force(&self) -> f64 {
         self.spring_f.iter().copied().fold(0.0, f64::max)
     }
+}
+
+/// What a spring's laws for a step depend on besides its zone: the largest crush and shear it
+/// reached and the direction of that shear ([`SpringBranches::new`]). Equal keys of the same
+/// spring mean equal laws.
+#[inline]
+fn law_key(b: &SpringBranches) -> [f64; 3] {
+    [b.normal.c_max, b.tangential.c_max, b.t_sign]
 }
 
 impl Springs<'_> {
@@ -366,7 +423,7 @@ impl Springs<'_> {
         // Round-off floor: a rod's force is its stiffness times a difference of coordinates.
         let floor = ROUND_OFF_FACTOR * self.model.rod_stiffness * self.model.radius_m.max(1.0) * f64::EPSILON;
         let mut e0 = self.total_energy(u, f);
-        ws.cache.compute_all(self, u);
+        ws.cache.sync(self, u, &mut ws.moved);
         ws.trial.copy_from_slice(u);
         for it in 0..MAX_NEWTON {
             stats.iterations = it + 1;
@@ -635,6 +692,43 @@ mod tests {
         }
     }
 
+    /// A cache brought up to date by `sync` after some nodes moved and some springs took new
+    /// laws holds exactly what a fresh evaluation gives.
+    #[test]
+    fn a_synced_cache_equals_a_fresh_one_bitwise() {
+        let model = VehicleModel::build(
+            &box_vehicle(1.0e6, 0.5),
+            &ModelSettings { nodes: 30, corner_angle_deg: 30.0, rod_slack_m: 5e-4 },
+            "v",
+        )
+        .expect("model");
+        let n = model.node_count();
+        let mut branches = fresh(&model);
+        let mut u: Vec<V2> =
+            (0..n).map(|i| V2::new(-0.02 * (i as f64 * 0.7).sin().abs(), 0.01 * (i as f64).cos())).collect();
+        let mut kept = GradientCache::new(n);
+        let mut moved = Vec::new();
+        kept.sync(&Springs { model: &model, branches: &branches }, &u, &mut moved);
+        // Move a few nodes, give a few springs a loaded history, and sync.
+        for i in [0, 3, 4, n - 1] {
+            u[i] += V2::new(-0.01, 0.003);
+        }
+        let h = crate::law::SpringHistory { c_max: 0.05, t_peak: -0.01 };
+        for s in [7, 8, 20] {
+            let sp = &model.springs[s];
+            branches[s] = SpringBranches::new(&model.laws[sp.law], &model.tangential_laws[sp.law], &h);
+        }
+        let sp = Springs { model: &model, branches: &branches };
+        kept.sync(&sp, &u, &mut moved);
+        assert_eq!(moved, vec![0, 3, 4, 10, n - 1], "the moved nodes and those of the changed springs");
+        let mut fresh_cache = GradientCache::new(n);
+        fresh_cache.compute_all(&sp, &u);
+        assert_eq!(kept.grad, fresh_cache.grad);
+        assert_eq!(kept.hess.diag, fresh_cache.hess.diag);
+        assert_eq!(kept.hess.upper, fresh_cache.hess.upper);
+        assert_eq!(kept.max_spring_force().to_bits(), fresh_cache.max_spring_force().to_bits());
+    }
+
     #[test]
     fn a_point_load_drags_neighbours_through_the_rods() {
         let model = VehicleModel::build(
@@ -741,6 +835,7 @@ mod regression {
             u0: u0.clone(),
             u: u0.clone(),
             f: vec![V2::zeros(); n],
+            cache: GradientCache::default(),
         }];
         let sol = crate::forces::solve(&delta, &entries, &mut vs, 1e-9, &[]);
         assert!(sol.converged, "{sol:?}");

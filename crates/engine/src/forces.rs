@@ -47,6 +47,9 @@ pub struct VehicleSolve<'m> {
     pub u: Vec<V2>,
     /// Applied node forces, vehicle frame (on return: those of the solution).
     pub f: Vec<V2>,
+    /// The energy's terms at `u` from an earlier solve of this contour, if the caller keeps one
+    /// ([`GradientCache::sync`] brings it up to date); on return, the terms at the solution.
+    pub cache: GradientCache,
 }
 
 impl<'m> VehicleSolve<'m> {
@@ -133,7 +136,7 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
         let w = work[e.veh].get_or_insert_with(|| Work {
             entries: Vec::new(),
             links: Vec::new(),
-            cache: GradientCache::new(n),
+            cache: std::mem::take(&mut veh[e.veh].cache),
             moved: None,
             grad: vec![V2::zeros(); n],
             seed: vec![false; n],
@@ -207,7 +210,10 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                 }
                 let springs = Springs { model: vs.model, branches: &vs.branches };
                 match w.moved.take() {
-                    None => w.cache.compute_all(&springs, &vs.u),
+                    None => {
+                        let mut scratch = Vec::new();
+                        w.cache.sync(&springs, &vs.u, &mut scratch);
+                    }
                     Some(moved) => {
                         w.cache.update(&springs, &vs.u, &moved);
                         w.moved = Some(moved);
@@ -417,8 +423,11 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
         }
     }
     // The applied forces that the final contours balance.
-    for (w, &v) in work.iter().zip(&involved) {
+    for (w, &v) in work.iter_mut().zip(&involved) {
         let vs = &mut veh[v];
+        // Hand the cache back; the next solve's `sync` brings the nodes the last step moved up
+        // to date.
+        vs.cache = std::mem::take(&mut w.cache);
         vs.f.iter_mut().for_each(|x| *x = V2::zeros());
         for e in &w.entries {
             vs.f[e.node] += e.g * out.forces[e.link];

@@ -340,6 +340,8 @@ struct Run<'a> {
     setup: &'a Setup,
     nv: usize,
     nb: usize,
+    /// Zero node forces, as many as the largest contour has nodes (a relaxation's load).
+    zeros: Vec<V2>,
 }
 
 impl Run<'_> {
@@ -423,10 +425,8 @@ impl Run<'_> {
                 relaxed = true;
                 let sp = Springs { model: &models[i], branches: &v.branches };
                 energy_before[i] = sp.spring_energy(&v.u);
-                let zero = vec![V2::zeros(); v.u.len()];
-                let mut u = v.u.clone();
-                sp.solve(&zero, &mut u, &mut ws[i]);
-                v.u_rel = u;
+                v.u_rel.copy_from_slice(&v.u);
+                sp.solve(&self.zeros[..v.u.len()], &mut v.u_rel, &mut ws[i]);
             }
         }
         // 3. Contacts between the relaxed outlines.
@@ -501,18 +501,19 @@ impl Run<'_> {
             let mut link_of: Vec<(usize, usize)> = Vec::new();
             let mut slot = vec![usize::MAX; nv];
             let mut solves: Vec<VehicleSolve> = Vec::new();
-            for (i, v) in st.vr.iter().enumerate() {
+            for (i, v) in st.vr.iter_mut().enumerate() {
                 if rep.in_contact[i] {
                     slot[i] = solves.len();
-                    let br = v.branches.clone();
                     solves.push(VehicleSolve {
                         model: &models[i],
-                        branches: br,
+                        // Lent to the solve and handed back before the history update.
+                        branches: std::mem::take(&mut v.branches),
                         u0: v.u_rel.clone(),
                         // Newton starts from the loaded shape of the last step: its springs already sit
                         // on their loading curves, where one more load needs one soft Newton step.
                         u: v.u.clone(),
                         f: vec![V2::zeros(); models[i].node_count()],
+                        cache: std::mem::take(&mut ws[i].force_cache),
                     });
                 }
             }
@@ -742,12 +743,14 @@ impl Run<'_> {
                 if !rep.in_contact[i] {
                     continue;
                 }
+                v.branches = std::mem::take(&mut solves[slot[i]].branches);
                 let vs = &solves[slot[i]];
-                let sp = vs.springs();
+                let sp = Springs { model: &models[i], branches: &v.branches };
                 let e_before = if v.loaded { energy_before[i] } else { sp.spring_energy(&v.u) };
-                v.spring_work += sp.spring_energy(&vs.u) - e_before;
-                rep.rod_stretch = rep.rod_stretch.max(sp.max_rod_stretch(&vs.u));
                 let m = &models[i];
+                let (sw, rs) = (sp.spring_energy(&vs.u) - e_before, sp.max_rod_stretch(&vs.u));
+                v.spring_work += sw;
+                rep.rod_stretch = rep.rod_stretch.max(rs);
                 for ((h, b), spr) in v.history.iter_mut().zip(&mut v.branches).zip(&m.springs) {
                     let u = vs.u[spr.node];
                     let before = *h;
@@ -760,6 +763,11 @@ impl Run<'_> {
                 v.loaded = true;
                 for (nrm, u) in models[i].node_normals.iter().zip(&v.u) {
                     v.max_crush = v.max_crush.max(-nrm.dot(u));
+                }
+            }
+            for (i, w) in ws.iter_mut().enumerate() {
+                if rep.in_contact[i] {
+                    w.force_cache = std::mem::take(&mut solves[slot[i]].cache);
                 }
             }
             // Second half kick with the new forces, then the closing speeds after it.
@@ -931,7 +939,8 @@ fn run(
             )
         })
         .collect();
-    let run = Run { models, obstacles, wheels: &wheels, setup, nv, nb: nv + obstacles.len() };
+    let zeros = vec![V2::zeros(); models.iter().map(|m| m.node_count()).max().unwrap_or(0)];
+    let run = Run { models, obstacles, wheels: &wheels, setup, nv, nb: nv + obstacles.len(), zeros };
     let vr: Vec<VehicleRun> = s
         .vehicles
         .iter()
