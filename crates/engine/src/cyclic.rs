@@ -176,17 +176,22 @@ pub struct Windowed {
     covered: Vec<usize>,
     /// Factorisations of long chains from earlier calls, kept for their storage.
     pool: Vec<CyclicFactor>,
+    /// Open chains' factors, chain after chain, per node: pivot inverse, eliminated coupling to
+    /// the next node, coupling to the previous node (`H(i, i-1)`).
+    open: Vec<(M2, M2, M2)>,
     coupled: Vec<bool>,
-    sub_diag: Vec<M2>,
-    sub_upper: Vec<M2>,
     sub_rhs: Vec<V>,
 }
 
 #[derive(Clone, Debug)]
 enum ChainFactor {
     One(M2),
+    /// The whole ring.
     Many(CyclicFactor),
     Two(nalgebra::Matrix4<f64>),
+    /// An open chain of three or more nodes: block Thomas elimination; the pivots' inverses and
+    /// the eliminated couplings `minv[p]·upper[p]` are kept in `Windowed::open` from `start`.
+    Open(usize),
 }
 
 impl BlockCyclic {
@@ -211,6 +216,7 @@ impl Windowed {
         self.chain_of.clear();
         self.chain_of.resize(n, usize::MAX);
         self.covered.clear();
+        self.open.clear();
         self.coupled.clear();
         self.coupled.extend(h.upper.iter().map(|u| *u != M2::zeros()));
         if self.coupled.iter().all(|c| *c) {
@@ -266,19 +272,21 @@ impl Windowed {
                 ChainFactor::Two(m.try_inverse()?)
             }
             len => {
-                self.sub_diag.clear();
-                self.sub_upper.clear();
+                // Block Thomas elimination along the chain (it is not closed into a ring).
+                let start = self.open.len();
+                let mut prev = M2::zeros();
                 for p in 0..len {
                     let i = (first + p) % n;
-                    self.sub_diag.push(h.diag[i]);
-                    self.sub_upper.push(if p + 1 < len { h.upper[i] } else { M2::zeros() });
+                    let mut piv = h.diag[i];
+                    let lower = if p > 0 { h.upper[(first + p - 1) % n].transpose() } else { M2::zeros() };
+                    if p > 0 {
+                        piv -= lower * prev;
+                    }
+                    let inv = invert(&piv)?;
+                    prev = if p + 1 < len { inv * h.upper[i] } else { M2::zeros() };
+                    self.open.push((inv, prev, lower));
                 }
-                let mut fac = self.pool.pop().unwrap_or_default();
-                if !factor_into(&self.sub_diag, &self.sub_upper, &mut fac) {
-                    self.pool.push(fac);
-                    return None;
-                }
-                ChainFactor::Many(fac)
+                ChainFactor::Open(start)
             }
         })
     }
@@ -325,6 +333,23 @@ impl Windowed {
                 let x = inv * nalgebra::Vector4::new(rhs[a].x, rhs[a].y, rhs[b].x, rhs[b].y);
                 out[a] = V::new(x[0], x[1]);
                 out[b] = V::new(x[2], x[3]);
+            }
+            ChainFactor::Open(start) => {
+                let f = &self.open[*start..*start + *len];
+                // Forward sweep into `out`, then back substitution in place.
+                let mut prev = V::zeros();
+                for (p, (inv, _, lower)) in f.iter().enumerate() {
+                    let i = (first + p) % n;
+                    let r = rhs[i] - lower * prev;
+                    prev = inv * r;
+                    out[i] = prev;
+                }
+                let mut next = out[(first + len - 1) % n];
+                for p in (0..len - 1).rev() {
+                    let i = (first + p) % n;
+                    next = out[i] - f[p].1 * next;
+                    out[i] = next;
+                }
             }
             ChainFactor::Many(fac) => {
                 scratch.clear();

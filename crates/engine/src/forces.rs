@@ -224,11 +224,16 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                 } else {
                     w.moved = Some(Vec::new());
                 }
+                // Largest norms from the largest squared norms: the square root is monotone and
+                // correctly rounded, so this is the same number with one root instead of 2n.
+                let (mut f2, mut g2): (f64, f64) = (0.0, 0.0);
                 for ((g, gi), fa) in w.grad.iter_mut().zip(&w.cache.grad).zip(&vs.f) {
-                    scale = scale.max(fa.norm());
+                    f2 = f2.max(fa.norm_squared());
                     *g = gi - fa;
-                    gmax = gmax.max(g.norm());
+                    g2 = g2.max(g.norm_squared());
                 }
+                scale = scale.max(f2.sqrt());
+                gmax = gmax.max(g2.sqrt());
                 let floor = crate::equilibrium::ROUND_OFF_FACTOR
                     * vs.model.rod_stiffness
                     * vs.model.radius_m.max(1.0)
