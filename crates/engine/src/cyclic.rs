@@ -10,6 +10,8 @@
 
 use nalgebra::{Matrix2, Vector2};
 
+use crate::geometry::{ring_add, ring_next, ring_prev};
+
 type M2 = Matrix2<f64>;
 type V = Vector2<f64>;
 
@@ -42,8 +44,8 @@ impl BlockCyclic {
     pub fn mul(&self, x: &[V], y: &mut [V]) {
         let n = self.len();
         for i in 0..n {
-            let prev = (i + n - 1) % n;
-            let next = (i + 1) % n;
+            let prev = ring_prev(i, n);
+            let next = ring_next(i, n);
             y[i] = self.diag[i] * x[i] + self.upper[i] * x[next] + self.upper[prev].transpose() * x[prev];
         }
     }
@@ -230,17 +232,17 @@ impl Windowed {
             }
         } else {
             // Start each chain just after an uncoupled edge.
-            let start = self.coupled.iter().position(|c| !c).map_or(0, |k| (k + 1) % n);
+            let start = self.coupled.iter().position(|c| !c).map_or(0, |k| ring_next(k, n));
             let mut k = 0;
             while k < n {
-                let first = (start + k) % n;
+                let first = ring_add(start, k, n);
                 let mut len = 1;
-                while k + 1 < n && self.coupled[(start + k) % n] {
+                while k + 1 < n && self.coupled[ring_add(start, k, n)] {
                     k += 1;
                     len += 1;
                 }
                 k += 1;
-                if (0..len).any(|p| seed[(first + p) % n]) {
+                if (0..len).any(|p| seed[ring_add(first, p, n)]) {
                     let Some(f) = self.chain_factor(h, first, len) else {
                         return false;
                     };
@@ -250,7 +252,7 @@ impl Windowed {
         }
         for (c, &(first, len, _)) in self.chains.iter().enumerate() {
             for p in 0..len {
-                self.chain_of[(first + p) % n] = c;
+                self.chain_of[ring_add(first, p, n)] = c;
             }
         }
         self.covered.extend((0..n).filter(|&i| self.chain_of[i] != usize::MAX));
@@ -262,7 +264,7 @@ impl Windowed {
         Some(match len {
             1 => ChainFactor::One(h.diag[first].try_inverse()?),
             2 => {
-                let (a, b) = (first, (first + 1) % n);
+                let (a, b) = (first, ring_next(first, n));
                 let u = h.upper[a];
                 let mut m = nalgebra::Matrix4::zeros();
                 m.fixed_view_mut::<2, 2>(0, 0).copy_from(&h.diag[a]);
@@ -276,9 +278,9 @@ impl Windowed {
                 let start = self.open.len();
                 let mut prev = M2::zeros();
                 for p in 0..len {
-                    let i = (first + p) % n;
+                    let i = ring_add(first, p, n);
                     let mut piv = h.diag[i];
-                    let lower = if p > 0 { h.upper[(first + p - 1) % n].transpose() } else { M2::zeros() };
+                    let lower = if p > 0 { h.upper[ring_add(first, p - 1, n)].transpose() } else { M2::zeros() };
                     if p > 0 {
                         piv -= lower * prev;
                     }
@@ -325,38 +327,39 @@ impl Windowed {
 
     fn solve_chain(&self, c: usize, rhs: &[V], out: &mut [V], scratch: &mut Vec<V>) {
         let n = self.n;
-        let (first, len, f) = &self.chains[c];
+        let (first, len, f) = (self.chains[c].0, self.chains[c].1, &self.chains[c].2);
         match f {
-            ChainFactor::One(inv) => out[*first] = inv * rhs[*first],
+            ChainFactor::One(inv) => out[first] = inv * rhs[first],
             ChainFactor::Two(inv) => {
-                let (a, b) = (*first, (*first + 1) % n);
+                let (a, b) = (first, ring_next(first, n));
                 let x = inv * nalgebra::Vector4::new(rhs[a].x, rhs[a].y, rhs[b].x, rhs[b].y);
                 out[a] = V::new(x[0], x[1]);
                 out[b] = V::new(x[2], x[3]);
             }
             ChainFactor::Open(start) => {
-                let f = &self.open[*start..*start + *len];
+                let f = &self.open[*start..*start + len];
                 // Forward sweep into `out`, then back substitution in place.
                 let mut prev = V::zeros();
-                for (p, (inv, _, lower)) in f.iter().enumerate() {
-                    let i = (first + p) % n;
-                    let r = rhs[i] - lower * prev;
-                    prev = inv * r;
+                let mut i = first;
+                for (inv, _, lower) in f {
+                    prev = inv * (rhs[i] - lower * prev);
                     out[i] = prev;
+                    i = ring_next(i, n);
                 }
-                let mut next = out[(first + len - 1) % n];
-                for p in (0..len - 1).rev() {
-                    let i = (first + p) % n;
-                    next = out[i] - f[p].1 * next;
+                let mut i = ring_add(first, len - 1, n);
+                let mut next = out[i];
+                for (_, c, _) in f[..len - 1].iter().rev() {
+                    i = ring_prev(i, n);
+                    next = out[i] - c * next;
                     out[i] = next;
                 }
             }
             ChainFactor::Many(fac) => {
                 scratch.clear();
-                scratch.extend((0..*len).map(|p| rhs[(first + p) % n]));
+                scratch.extend((0..len).map(|p| rhs[ring_add(first, p, n)]));
                 fac.solve_in_place(scratch);
                 for (p, x) in scratch.iter().enumerate() {
-                    out[(first + p) % n] = *x;
+                    out[ring_add(first, p, n)] = *x;
                 }
             }
         }
@@ -386,7 +389,7 @@ mod tests {
             let dir = V::new(a.cos(), a.sin());
             let k_rod = if i % 3 == 0 { 0.0 } else { 50.0 + i as f64 };
             let r = k_rod * dir * dir.transpose() + 0.1 * k_rod * M2::identity();
-            let next = (i + 1) % n;
+            let next = ring_next(i, n);
             h.diag[i] += r + M2::new(3.0 + i as f64 * 0.1, 0.2, 0.2, 2.0);
             h.diag[next] += r;
             h.upper[i] -= r;
@@ -398,7 +401,7 @@ mod tests {
         let n = h.len();
         let mut d = DMatrix::zeros(2 * n, 2 * n);
         for i in 0..n {
-            let next = (i + 1) % n;
+            let next = ring_next(i, n);
             for r in 0..2 {
                 for c in 0..2 {
                     d[(2 * i + r, 2 * i + c)] += h.diag[i][(r, c)];

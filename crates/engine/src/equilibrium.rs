@@ -25,7 +25,7 @@
 use nalgebra::Matrix2;
 
 use crate::cyclic::{BlockCyclic, Windowed};
-use crate::geometry::V2;
+use crate::geometry::{V2, ring_next, ring_prev};
 use crate::law::SpringBranches;
 use crate::model::VehicleModel;
 
@@ -179,7 +179,7 @@ impl GradientCache {
         for &i in moved {
             self.node_dirty[i] = true;
             self.rod_dirty[i] = true;
-            self.rod_dirty[(i + n - 1) % n] = true;
+            self.rod_dirty[ring_prev(i, n)] = true;
         }
         self.refresh(sp, u, moved.iter().copied());
     }
@@ -195,7 +195,7 @@ impl GradientCache {
             if let Some(a) = self.at.get_mut(i) {
                 *a = u[i];
             }
-            for k in [(i + n - 1) % n, i] {
+            for k in [ring_prev(i, n), i] {
                 if self.rod_dirty[k] {
                     (self.rod_g[k], self.rod_h[k]) = sp.rod_terms(k, u);
                     self.hess.upper[k] = Matrix2::zeros();
@@ -205,13 +205,13 @@ impl GradientCache {
                     self.rod_dirty[k] = false;
                     // Both ends of a rod see its force.
                     self.node_dirty[k] = true;
-                    self.node_dirty[(k + 1) % n] = true;
+                    self.node_dirty[ring_next(k, n)] = true;
                 }
             }
         }
         // Assemble every node that one of the new terms touches: springs of the node, then the
         // rods in the order the loop over rods meets them (rod i-1 before rod i, except at node 0).
-        for i in moved.flat_map(|i| [(i + n - 1) % n, i, (i + 1) % n]) {
+        for i in moved.flat_map(|i| [ring_prev(i, n), i, ring_next(i, n)]) {
             if !self.node_dirty[i] {
                 continue;
             }
@@ -266,7 +266,7 @@ impl Springs<'_> {
         }
         let n = u.len();
         for i in 0..n {
-            let j = (i + 1) % n;
+            let j = ring_next(i, n);
             let d = (m.anchors[j] + u[j]) - (m.anchors[i] + u[i]);
             let stretch = d.norm() - m.rod_limit[i];
             if stretch > 0.0 {
@@ -315,7 +315,7 @@ impl Springs<'_> {
             }
         }
         for i in 0..n {
-            let j = (i + 1) % n;
+            let j = ring_next(i, n);
             let (fr, kb) = self.rod_terms(i, u);
             if let Some(fr) = fr {
                 g[j] += fr;
@@ -389,7 +389,7 @@ impl Springs<'_> {
     #[inline]
     fn rod_terms(&self, i: usize, u: &[V2]) -> (Option<V2>, Option<Matrix2<f64>>) {
         let m = self.model;
-        let j = (i + 1) % u.len();
+        let j = ring_next(i, u.len());
         let d = (m.anchors[j] + u[j]) - (m.anchors[i] + u[i]);
         let r = d.norm();
         let stretch = r - m.rod_limit[i];
@@ -458,7 +458,7 @@ impl Springs<'_> {
             let nodes = ws.window.covered();
             ws.rods.clear();
             for &i in nodes {
-                ws.rods.push((i + n - 1) % n);
+                ws.rods.push(ring_prev(i, n));
                 ws.rods.push(i);
             }
             ws.rods.sort_unstable();
@@ -511,7 +511,7 @@ impl Springs<'_> {
             e += self.spring_potential(2 * i, u[i]) + self.spring_potential(2 * i + 1, u[i]) - u[i].dot(&f[i]);
         }
         for &i in rods {
-            let j = (i + 1) % n;
+            let j = ring_next(i, n);
             let stretch = ((m.anchors[j] + u[j]) - (m.anchors[i] + u[i])).norm() - m.rod_limit[i];
             if stretch > 0.0 {
                 e += 0.5 * m.rod_stiffness * stretch * stretch;
@@ -540,7 +540,7 @@ impl Springs<'_> {
         }
         let n = u.len();
         for i in 0..n {
-            let j = (i + 1) % n;
+            let j = ring_next(i, n);
             if d[i] == V2::zeros() && d[j] == V2::zeros() {
                 continue;
             }
@@ -578,7 +578,7 @@ impl Springs<'_> {
         }
         let n = u.len();
         for &i in rods {
-            let j = (i + 1) % n;
+            let j = ring_next(i, n);
             if d[i] == V2::zeros() && d[j] == V2::zeros() {
                 continue;
             }
@@ -604,7 +604,7 @@ impl Springs<'_> {
         let n = u.len();
         (0..n)
             .map(|i| {
-                let j = (i + 1) % n;
+                let j = ring_next(i, n);
                 ((m.anchors[j] + u[j]) - (m.anchors[i] + u[i])).norm() - m.rest_len[i]
             })
             .fold(0.0, f64::max)
@@ -751,7 +751,7 @@ mod tests {
         assert!(st.converged);
         assert!(u[i0].x < -0.05);
         // The neighbours are pulled back too, less than the loaded node.
-        let nb = (i0 + 1) % n;
+        let nb = ring_next(i0, n);
         assert!(u[nb].x < -1e-3 && u[nb].x > u[i0].x);
         // Rods are free within their slack (5e-4 m here) and stiff beyond it.
         assert!(sp.max_rod_stretch(&u) < 5e-4 + 1e-4);

@@ -24,7 +24,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::cyclic::Windowed;
 use crate::equilibrium::{GradientCache, Springs};
-use crate::geometry::V2;
+use crate::geometry::{V2, ring_prev};
 use crate::law::SpringBranches;
 use crate::model::VehicleModel;
 
@@ -301,7 +301,7 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                 let n = w.dir.len();
                 w.rods.clear();
                 for &i in w.window.covered() {
-                    let prev = (i + n - 1) % n;
+                    let prev = ring_prev(i, n);
                     if i == 0 || !w.window.covers(prev) {
                         w.rods.push(prev);
                     }

@@ -230,6 +230,26 @@ pub fn first_self_intersection(pts: &[V2]) -> Option<(usize, usize)> {
     None
 }
 
+/// Index after `i` on a ring of `n` (`i < n`). Contours are rings; the hot loops step around
+/// them millions of times per run, and this avoids an integer division each time.
+#[inline]
+pub fn ring_next(i: usize, n: usize) -> usize {
+    if i + 1 == n { 0 } else { i + 1 }
+}
+
+/// Index before `i` on a ring of `n` (`i < n`).
+#[inline]
+pub fn ring_prev(i: usize, n: usize) -> usize {
+    if i == 0 { n - 1 } else { i - 1 }
+}
+
+/// Index `k` places after `i` on a ring of `n` (`i < n`, `k <= n`).
+#[inline]
+pub fn ring_add(i: usize, k: usize, n: usize) -> usize {
+    let j = i + k;
+    if j >= n { j - n } else { j }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
