@@ -242,6 +242,16 @@ impl GradientCache {
     }
 }
 
+/// The springs and rods a line search moves, with what it needs of each precomputed once per
+/// Newton step: the search evaluates the energy's slope along the step a few times.
+#[derive(Clone, Debug, Default)]
+pub struct LineTerms {
+    /// Spring, its crush and shear at the start of the line, and their rates along it.
+    springs: Vec<(usize, f64, f64, f64, f64)>,
+    /// Rod, the vector between its ends at the start of the line, and its rate along it.
+    rods: Vec<(usize, V2, V2)>,
+}
+
 /// What a spring's laws for a step depend on besides its zone: the largest crush and shear it
 /// reached and the direction of that shear ([`SpringBranches::new`]). Equal keys of the same
 /// spring mean equal laws.
@@ -520,73 +530,56 @@ impl Springs<'_> {
         e
     }
 
-    /// Derivative of the internal energy at `u` in the direction `d`, `∇E(u)·d`, without
-    /// building the gradient (the force solve's line search calls this many times).
-    pub fn directional_derivative(&self, u: &[V2], d: &[V2]) -> f64 {
+    /// Prepares [`Springs::line_derivative`] for the line `u + α·d`, where `d` vanishes off
+    /// `nodes`; `rods` must hold every rod with an end in `nodes`.
+    pub fn prepare_line(&self, u: &[V2], d: &[V2], nodes: &[usize], rods: &[usize], out: &mut LineTerms) {
         let m = self.model;
-        let mut s = 0.0;
-        for (k, sp) in m.springs.iter().enumerate() {
-            let law = &m.laws[sp.law];
-            let tlaw = &m.tangential_laws[sp.law];
-            let ui = u[sp.node];
-            let br = &self.branches[k];
-            let c = -sp.normal.dot(&ui);
-            let t = sp.tangent.dot(&ui);
-            let di = d[sp.node];
-            if di == V2::zeros() {
-                continue;
-            }
-            s += sp.width * (-br.normal.force(law, c) * sp.normal.dot(&di) + br.t_force(tlaw, t) * sp.tangent.dot(&di));
-        }
         let n = u.len();
-        for i in 0..n {
-            let j = ring_next(i, n);
-            if d[i] == V2::zeros() && d[j] == V2::zeros() {
-                continue;
-            }
-            let dd = (m.anchors[j] + u[j]) - (m.anchors[i] + u[i]);
-            let r = dd.norm();
-            let stretch = r - m.rod_limit[i];
-            if stretch > 0.0 {
-                s += m.rod_stiffness * stretch * (dd / r).dot(&(d[j] - d[i]));
-            }
-        }
-        s
-    }
-
-    /// [`Springs::directional_derivative`] for a direction `d` that vanishes off `nodes`
-    /// (ascending): only their springs and the rods `rods` (ascending, every rod with an end in
-    /// `nodes`) are visited, in the same order, so the sum is the same to the bit.
-    pub fn directional_derivative_on(&self, u: &[V2], d: &[V2], nodes: &[usize], rods: &[usize]) -> f64 {
-        let m = self.model;
-        let mut s = 0.0;
+        out.springs.clear();
+        out.rods.clear();
         for &i in nodes {
             let di = d[i];
             if di == V2::zeros() {
                 continue;
             }
-            let ui = u[i];
             for k in [2 * i, 2 * i + 1] {
                 let sp = &m.springs[k];
-                let br = &self.branches[k];
-                let c = -sp.normal.dot(&ui);
-                let t = sp.tangent.dot(&ui);
-                s += sp.width
-                    * (-br.normal.force(&m.laws[sp.law], c) * sp.normal.dot(&di)
-                        + br.t_force(&m.tangential_laws[sp.law], t) * sp.tangent.dot(&di));
+                out.springs.push((
+                    k,
+                    -sp.normal.dot(&u[i]),
+                    -sp.normal.dot(&di),
+                    sp.tangent.dot(&u[i]),
+                    sp.tangent.dot(&di),
+                ));
             }
         }
-        let n = u.len();
         for &i in rods {
             let j = ring_next(i, n);
             if d[i] == V2::zeros() && d[j] == V2::zeros() {
                 continue;
             }
-            let dd = (m.anchors[j] + u[j]) - (m.anchors[i] + u[i]);
+            out.rods.push((i, (m.anchors[j] + u[j]) - (m.anchors[i] + u[i]), d[j] - d[i]));
+        }
+    }
+
+    /// Derivative of the internal energy at `u + α·d` in the direction `d`, for the line that
+    /// [`Springs::prepare_line`] prepared, `∇E(u + α·d)·d`, without building the gradient.
+    pub fn line_derivative(&self, lt: &LineTerms, alpha: f64) -> f64 {
+        let m = self.model;
+        let mut s = 0.0;
+        for &(k, c0, dc, t0, dt) in &lt.springs {
+            let sp = &m.springs[k];
+            let br = &self.branches[k];
+            let fc = br.normal.force(&m.laws[sp.law], c0 + alpha * dc);
+            let ft = br.t_force(&m.tangential_laws[sp.law], t0 + alpha * dt);
+            s += sp.width * (fc * dc + ft * dt);
+        }
+        for &(i, e0, de) in &lt.rods {
+            let dd = e0 + de * alpha;
             let r = dd.norm();
             let stretch = r - m.rod_limit[i];
             if stretch > 0.0 {
-                s += m.rod_stiffness * stretch * (dd / r).dot(&(d[j] - d[i]));
+                s += m.rod_stiffness * stretch * (dd / r).dot(&de);
             }
         }
         s
@@ -727,6 +720,42 @@ mod tests {
         assert_eq!(kept.hess.diag, fresh_cache.hess.diag);
         assert_eq!(kept.hess.upper, fresh_cache.hess.upper);
         assert_eq!(kept.max_spring_force().to_bits(), fresh_cache.max_spring_force().to_bits());
+    }
+
+    /// The line search's slope is the derivative of the energy along the line (central
+    /// differences, across taut and slack rods and loaded and unloading springs).
+    #[test]
+    fn line_derivative_is_the_slope_of_the_energy() {
+        let model = VehicleModel::build(
+            &box_vehicle(1.0e6, 0.5),
+            &ModelSettings { nodes: 24, corner_angle_deg: 30.0, rod_slack_m: 5e-4 },
+            "v",
+        )
+        .expect("model");
+        let n = model.node_count();
+        let mut branches = fresh(&model);
+        let h = crate::law::SpringHistory { c_max: 0.03, t_peak: 0.004 };
+        for s in 0..12 {
+            let sp = &model.springs[s];
+            branches[s] = SpringBranches::new(&model.laws[sp.law], &model.tangential_laws[sp.law], &h);
+        }
+        let sp = Springs { model: &model, branches: &branches };
+        let u: Vec<V2> = (0..n).map(|i| V2::new(-0.03 * (i as f64 * 0.9).sin(), 0.01 * (i as f64).cos())).collect();
+        let d: Vec<V2> =
+            (0..n).map(|i| if i % 5 == 3 { V2::zeros() } else { V2::new(0.02 * (i as f64).cos(), -0.01) }).collect();
+        let nodes: Vec<usize> = (0..n).collect();
+        let mut lt = LineTerms::default();
+        sp.prepare_line(&u, &d, &nodes, &nodes, &mut lt);
+        let energy = |a: f64| {
+            let x: Vec<V2> = u.iter().zip(&d).map(|(u, d)| u + d * a).collect();
+            sp.internal_energy(&x)
+        };
+        for alpha in [0.1, 0.37, 0.8] {
+            let h = 1e-6;
+            let numeric = (energy(alpha + h) - energy(alpha - h)) / (2.0 * h);
+            let exact = sp.line_derivative(&lt, alpha);
+            assert_relative_eq!(exact, numeric, max_relative = 1e-5);
+        }
     }
 
     #[test]

@@ -23,7 +23,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::cyclic::Windowed;
-use crate::equilibrium::{GradientCache, Springs};
+use crate::equilibrium::{GradientCache, LineTerms, Springs};
 use crate::geometry::{V2, ring_prev};
 use crate::law::SpringBranches;
 use crate::model::VehicleModel;
@@ -109,6 +109,8 @@ struct Work {
     /// Rods with an end on an active chain, ascending.
     rods: Vec<usize>,
     trial: Vec<V2>,
+    /// The springs and rods along the current Newton direction, for the line search.
+    line: LineTerms,
 }
 
 /// Solves for the link forces and the deformed contours. `delta[l]` is link `l`'s intrusion;
@@ -149,6 +151,7 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
             act: Vec::new(),
             rods: Vec::new(),
             trial: veh[e.veh].u.clone(),
+            line: LineTerms::default(),
         });
         w.entries.push(*e);
     }
@@ -346,19 +349,13 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
             for e in entries {
                 c1[e.link] += e.g.dot(&work[slot[e.veh]].dir[e.node]);
             }
+            for (w, &v) in work.iter_mut().zip(&involved) {
+                veh[v].springs().prepare_line(&veh[v].u, &w.dir, w.window.covered(), &w.rods, &mut w.line);
+            }
             let mut derivative = |alpha: f64, work: &mut [Work], veh: &[VehicleSolve]| -> f64 {
                 let mut s = 0.0;
                 for (w, &v) in work.iter_mut().zip(&involved) {
-                    let u = &veh[v].u;
-                    for &i in w.window.covered() {
-                        w.trial[i] = u[i] + w.dir[i] * alpha;
-                    }
-                    s += Springs { model: veh[v].model, branches: &veh[v].branches }.directional_derivative_on(
-                        &w.trial,
-                        &w.dir,
-                        w.window.covered(),
-                        &w.rods,
-                    );
+                    s += veh[v].springs().line_derivative(&w.line, alpha);
                 }
                 for l in 0..nl {
                     let f = (lambda[l] + kappa * (delta[l] - clo[l] - alpha * c1[l])).max(0.0);
@@ -395,7 +392,12 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                         side = 1;
                     }
                 }
-                // The last evaluation was at `alpha`: the trial displacements are the step's.
+            }
+            for (w, &v) in work.iter_mut().zip(&involved) {
+                let u = &veh[v].u;
+                for &i in w.window.covered() {
+                    w.trial[i] = u[i] + w.dir[i] * alpha;
+                }
             }
             let step: f64 =
                 work.iter().flat_map(|w| w.window.covered().iter().map(|&i| w.dir[i].norm())).fold(0.0, f64::max)
