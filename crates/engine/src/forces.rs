@@ -229,11 +229,19 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                 }
                 // Largest norms from the largest squared norms: the square root is monotone and
                 // correctly rounded, so this is the same number with one root instead of 2n.
+                // (Comparisons, not `f64::max`: the same for numbers, and without its NaN
+                // handling in a loop every Newton iteration runs.)
                 let (mut f2, mut g2): (f64, f64) = (0.0, 0.0);
                 for ((g, gi), fa) in w.grad.iter_mut().zip(&w.cache.grad).zip(&vs.f) {
-                    f2 = f2.max(fa.norm_squared());
+                    let fa2 = fa.norm_squared();
+                    if fa2 > f2 {
+                        f2 = fa2;
+                    }
                     *g = gi - fa;
-                    g2 = g2.max(g.norm_squared());
+                    let g2i = g.norm_squared();
+                    if g2i > g2 {
+                        g2 = g2i;
+                    }
                 }
                 scale = scale.max(f2.sqrt());
                 gmax = gmax.max(g2.sqrt());
@@ -399,9 +407,12 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                     w.trial[i] = u[i] + w.dir[i] * alpha;
                 }
             }
-            let step: f64 =
-                work.iter().flat_map(|w| w.window.covered().iter().map(|&i| w.dir[i].norm())).fold(0.0, f64::max)
-                    * alpha;
+            let step: f64 = work
+                .iter()
+                .flat_map(|w| w.window.covered().iter().map(|&i| w.dir[i].norm_squared()))
+                .fold(0.0, f64::max)
+                .sqrt()
+                * alpha;
             for (w, &v) in work.iter_mut().zip(&involved) {
                 let u = &mut veh[v].u;
                 let moved = w.moved.get_or_insert_with(Vec::new);
