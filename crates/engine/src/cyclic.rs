@@ -7,6 +7,9 @@
 //! 2×2 Schur complement. The Hessian is symmetric positive definite (every node has its own
 //! springs), so elimination without pivoting is stable. This replaces the paper's dense
 //! `(4n-2)`-unknown Newton–Raphson solves, which made it take minutes per impact.
+//!
+//! Most Newton steps move only part of the ring ([`Windowed`]): an open chain of nodes between two
+//! slack rods, which is plain block-tridiagonal and is eliminated straight along the chain.
 
 use nalgebra::{Matrix2, Vector2};
 

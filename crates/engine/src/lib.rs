@@ -16,7 +16,7 @@
 //! | [`equilibrium`] | contour equilibrium under node forces (convex energy, O(n) Newton) |
 //! | [`cyclic`] | the cyclic block-tridiagonal solver behind it |
 //! | [`contact`] | intrusion, impact centre, closing velocity, plane, PDOF, node pairs |
-//! | [`forces`] | the pair forces that close every intrusion (projected Newton on the dual) |
+//! | [`forces`] | the pair forces that close every intrusion (augmented Lagrangian, Newton with an exact line search) |
 //! | [`kinematics`] | rigid-body field, control points, circles of constant acceleration |
 //! | [`tyres`] | friction circle, cornering stiffness, braking, locked wheels |
 //! | [`sim`] | the time loop, run-out to rest, balances and the reported quantities |
