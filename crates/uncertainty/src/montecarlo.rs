@@ -237,7 +237,7 @@ pub fn run(scenario: &Scenario, spec: &Spec, n: usize, seed: u64, monitor: &dyn 
             if monitor.cancelled() {
                 return Err(());
             }
-            let s = sample(&prep, seed, i)?;
+            let s = sample(&prep, seed, i, monitor)?;
             counter.tick();
             Ok(s)
         })
@@ -246,8 +246,9 @@ pub fn run(scenario: &Scenario, spec: &Spec, n: usize, seed: u64, monitor: &dyn 
     Ok(summarise_samples(scenario, prep, samples, n, seed))
 }
 
-/// Sample `i`; runs are short, so cancelling between samples is soon enough.
-fn sample(prep: &Prepared, seed: u64, i: usize) -> std::result::Result<Sample, ()> {
+/// Sample `i`; `Err` if the monitor cancelled it (checked after every time step, so a cancel
+/// takes effect within one step of each running sample, not after whole samples).
+fn sample(prep: &Prepared, seed: u64, i: usize, monitor: &dyn Monitor) -> std::result::Result<Sample, ()> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(i as u64);
     let inputs: Vec<f64> = prep.distributions.iter().map(|d| d.sample(&mut rng)).collect();
@@ -257,7 +258,7 @@ fn sample(prep: &Prepared, seed: u64, i: usize) -> std::result::Result<Sample, (
         Ok(s) => s,
         Err(e) => return Ok(failed(e)),
     };
-    let r = match crate::simulate(&s, &crate::Unmonitored) {
+    let r = match crate::simulate(&s, monitor) {
         Ok(r) => r,
         Err(RunFailure::Input(e)) => return Ok(failed(e)),
         Err(RunFailure::Cancelled) => return Err(()),

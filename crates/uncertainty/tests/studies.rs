@@ -178,6 +178,32 @@ fn studies_report_progress_and_stop_when_cancelled() {
     }
 }
 
+/// Cancels once it has been asked a given number of times (a front end's Cancel pressed while a
+/// sample runs).
+struct CancelOnPoll(AtomicUsize, usize);
+
+impl Monitor for CancelOnPoll {
+    fn progress(&self, _: usize, _: usize) {}
+    fn cancelled(&self) -> bool {
+        self.0.fetch_add(1, Ordering::Relaxed) >= self.1
+    }
+}
+
+#[test]
+fn a_cancel_stops_the_running_sample_within_a_step() {
+    let s = oblique();
+    let steps = single(&s).diagnostics.steps;
+    assert!(steps > 100, "the run-out takes {steps} steps");
+    // One sample: cancelled on the 20th question, long before its run would end.
+    let monitor = CancelOnPoll(AtomicUsize::new(0), 20);
+    match montecarlo::run(&s, &spread(), 1, 1, &monitor) {
+        Err(StudyError::Cancelled { done, total }) => assert_eq!((done, total), (0, 1)),
+        other => panic!("not cancelled: {other:?}"),
+    }
+    // Asked once per step and once more: it stopped right after the 20th answer, a step later.
+    assert_eq!(monitor.0.load(Ordering::Relaxed), 21);
+}
+
 /// Puts the scenario's own computed rest positions in as measured.
 fn measure_rest(s: &mut Scenario) -> SimResult {
     let r = single(s);
