@@ -529,6 +529,24 @@ async fn uncertainty(c: &Client, tmp: &Path, result: &Value) -> Result<(), E> {
         Ok(find(c, "#mc-spec").await?.prop("value").await?.is_some_and(|v| v.contains("recontour-montecarlo/1")))
     })
     .await?;
+    // Edit the spec as rows: the Fiorino's speed sd typed with a decimal comma, the Audi's heading
+    // added from the list; the JSON follows, and it is what runs (the command line below gets it).
+    let spec_of = |css: &'static str| async move {
+        let text = find(c, css).await?.prop("value").await?.unwrap_or_default();
+        Ok::<Value, E>(serde_json::from_str(&text)?)
+    };
+    type_into(c, r#"#mc-params tr[data-path="/vehicles/0/velocity/speed_kmh"] input[name="sd"]"#, "1,5").await?;
+    wait_for("the typed sd in the spec", || async {
+        Ok(spec_of("#mc-spec").await?["parameters"][0]["distribution"]["sd"] == json!(1.5))
+    })
+    .await?;
+    choose(c, "#mc-add", "/vehicles/1/position/heading_deg").await?;
+    find(c, r#"#mc-params tr[data-path="/vehicles/1/position/heading_deg"] select.mc-kind"#).await?;
+    let added = spec_of("#mc-spec").await?["parameters"][2].clone();
+    assert_eq!(added["path"], json!("/vehicles/1/position/heading_deg"), "the added row in the spec: {added}");
+    assert_eq!(added["distribution"]["kind"], json!("normal"));
+    c.execute("document.querySelector('#mc-params').scrollIntoView({block: 'start'});", vec![]).await?;
+    screenshot(c, "14a-study-rows").await?;
     let spec = find(c, "#mc-spec").await?.prop("value").await?.unwrap_or_default();
     type_into(c, "#mc-samples", "40").await?;
     type_into(c, "#mc-seed", "11").await?;
@@ -566,6 +584,13 @@ async fn uncertainty(c: &Client, tmp: &Path, result: &Value) -> Result<(), E> {
         "measurements": [{ "kind": "delta_v", "vehicle": "fiorino", "delta_v_kmh": dv, "sd_kmh": 1 }]
     });
     set_text(c, "#fit-spec", &fit.to_string()).await?;
+    // The rows follow the JSON.
+    let start = r#"#fit-unknown-rows tr[data-path="/vehicles/0/velocity/speed_kmh"] input[name="start"]"#;
+    wait_for("the fit's unknown as a row", || async {
+        Ok(c.find_all(Locator::Css(start)).await?.len() == 1
+            && find(c, start).await?.prop("value").await?.as_deref() == Some("40"))
+    })
+    .await?;
     click(c, "#fit-run").await?;
     find(c, "#fit-results").await?;
     let fitted: f64 = find(c, "#fit-unknowns .fitted").await?.text().await?.parse()?;

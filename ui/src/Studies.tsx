@@ -11,6 +11,8 @@ import type { StudyProgress } from './bindings/StudyProgress';
 import { shortTime } from './common';
 import { showError } from './errors';
 import { fitPoints, fitTemplate, histogramBars, montecarloTemplate } from './studies';
+import { type Quantity, quantities } from './specEditor';
+import { ParameterRows, UnknownRows } from './StudySpecs';
 
 const COLOURS = ['#1f5fbf', '#c0392b', '#1e8449', '#7d3c98'];
 
@@ -28,6 +30,7 @@ export function UncertaintyTab({ detail, onChanged }: { detail: CaseDetail; onCh
   const [mc, setMc] = useState<McResult | null>(null);
   const [fit, setFit] = useState<FitResult | null>(null);
   const [note, setNote] = useState('');
+  const [offered, setOffered] = useState<Quantity[]>([]);
 
   // Fresh starting specs whenever another scenario version is chosen.
   useEffect(() => {
@@ -35,6 +38,7 @@ export function UncertaintyTab({ detail, onChanged }: { detail: CaseDetail; onCh
     scenarioJson(number, version.name, version.version)
       .then((t) => {
         const s = JSON.parse(t);
+        setOffered(quantities(s));
         setMcSpec(montecarloTemplate(s));
         setFitSpec(fitTemplate(s));
       })
@@ -117,9 +121,13 @@ export function UncertaintyTab({ detail, onChanged }: { detail: CaseDetail; onCh
         <div class="panel col-main">
           <div class="panel-head">
             <strong>Monte Carlo</strong>
-            <span class="hint">JSON Pointers into the scenario; distributions uniform, normal or triangular (docs/uncertainty.md)</span>
+            <span class="hint">inputs drawn at random per sample; distributions uniform, normal or triangular (docs/uncertainty.md)</span>
           </div>
-          <textarea id="mc-spec" rows={12} class="mono" value={mcSpec} onInput={(e) => setMcSpec(e.currentTarget.value)} />
+          <ParameterRows text={mcSpec} onText={setMcSpec} offered={offered} disabled={busy !== null} />
+          <details class="spec-json">
+            <summary>The spec as JSON (edits here update the rows)</summary>
+            <textarea id="mc-spec" rows={12} class="mono" value={mcSpec} onInput={(e) => setMcSpec(e.currentTarget.value)} />
+          </details>
           <div class="toolbar">
             <label class="field">
               <span class="lbl">Samples</span>
@@ -139,7 +147,11 @@ export function UncertaintyTab({ detail, onChanged }: { detail: CaseDetail; onCh
             <strong>Backward fit</strong>
             <span class="hint">unknowns with bounds and starts; rest and crush from the scenario's measured values</span>
           </div>
-          <textarea id="fit-spec" rows={12} class="mono" value={fitSpec} onInput={(e) => setFitSpec(e.currentTarget.value)} />
+          <UnknownRows text={fitSpec} onText={setFitSpec} offered={offered} disabled={busy !== null} />
+          <details class="spec-json">
+            <summary>The spec as JSON: measurements such as an EDR delta-V, weights, the evaluation budget</summary>
+            <textarea id="fit-spec" rows={12} class="mono" value={fitSpec} onInput={(e) => setFitSpec(e.currentTarget.value)} />
+          </details>
           <div class="toolbar">
             <button id="fit-run" class="primary" disabled={busy !== null} onClick={() => go('fit')}>
               Fit unknowns

@@ -2,47 +2,21 @@
 // the histogram and scatter plots. Tested with Vitest.
 
 import type { Histogram } from './bindings/Histogram';
+import { newParameter, newUnknown, quantities } from './specEditor';
 
-interface ScenarioLike {
-  environment: { road_friction: number };
-  vehicles: { id: string; velocity: { speed_kmh: number } }[];
-}
-
-const round = (x: number, d: number) => Math.round(x * 10 ** d) / 10 ** d;
-
-/** A Monte Carlo spec to start from: each speed normal with sd 5 % (bounds ±15 %), the road friction uniform ±0.1. */
-export function montecarloTemplate(s: ScenarioLike): string {
-  const parameters: unknown[] = s.vehicles
-    .filter((v) => v.velocity.speed_kmh > 0)
-    .map((v) => {
-      const i = s.vehicles.indexOf(v);
-      const sp = v.velocity.speed_kmh;
-      return {
-        path: `/vehicles/${i}/velocity/speed_kmh`,
-        label: `speed of ${v.id}`,
-        distribution: { kind: 'normal', sd: round(0.05 * sp, 2), min: round(0.85 * sp, 2), max: round(1.15 * sp, 2) },
-      };
-    });
-  const mu = s.environment.road_friction;
-  if (mu > 0) {
-    parameters.push({
-      path: '/environment/road_friction',
-      label: 'road friction',
-      distribution: { kind: 'uniform', min: round(Math.max(0.05, mu - 0.1), 3), max: round(mu + 0.1, 3) },
-    });
-  }
+/** A Monte Carlo spec to start from: each moving vehicle's speed and the road friction, as new rows start. */
+export function montecarloTemplate(s: Parameters<typeof quantities>[0]): string {
+  const parameters = quantities(s)
+    .filter((q) => (q.path.endsWith('/velocity/speed_kmh') && q.value > 0) || (q.path === '/environment/road_friction' && q.value > 0))
+    .map(newParameter);
   return JSON.stringify({ format: 'recontour-montecarlo/1', parameters }, null, 2);
 }
 
-/** A fit spec to start from: every vehicle's speed unknown within ±40 km/h of the scenario's (at least 0). */
-export function fitTemplate(s: ScenarioLike): string {
-  const unknowns = s.vehicles.map((v, i) => ({
-    path: `/vehicles/${i}/velocity/speed_kmh`,
-    label: `speed of ${v.id}`,
-    min: round(Math.max(0, v.velocity.speed_kmh - 40), 1),
-    max: round(v.velocity.speed_kmh + 40, 1),
-    start: v.velocity.speed_kmh,
-  }));
+/** A fit spec to start from: every vehicle's speed unknown, as new rows start (±40 km/h, at least 0). */
+export function fitTemplate(s: Parameters<typeof quantities>[0]): string {
+  const unknowns = quantities(s)
+    .filter((q) => q.path.endsWith('/velocity/speed_kmh'))
+    .map(newUnknown);
   return JSON.stringify({ format: 'recontour-fit/1', unknowns }, null, 2);
 }
 
