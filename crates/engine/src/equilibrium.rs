@@ -61,6 +61,8 @@ pub struct Workspace {
     moved: Vec<usize>,
     /// The force solve's cache of this contour (loading tangent), kept between steps.
     pub force_cache: GradientCache,
+    /// The force solve's buffers for this contour, kept between steps.
+    pub force_scratch: crate::forces::ForceScratch,
 }
 
 impl Workspace {
@@ -75,6 +77,7 @@ impl Workspace {
             rods: Vec::new(),
             moved: Vec::new(),
             force_cache: GradientCache::new(n),
+            force_scratch: Default::default(),
         }
     }
 }
@@ -838,7 +841,17 @@ mod regression {
         let br2 = mk(&hist);
         let sp2 = Springs { model: &model, branches: &br2 };
         let zero = vec![V2::zeros(); n];
+        let loaded = u.clone();
         assert!(sp2.solve(&zero, &mut u, &mut ws).converged);
+        // The relaxed shape depends on the spring laws only, not on the shape the relaxation
+        // starts from (the engine reuses it while no spring reaches a new largest crush or
+        // shear): from the undeformed contour and from one pushed in twice as far, it is the same.
+        for scale in [0.0, 2.0] {
+            let mut other: Vec<V2> = loaded.iter().map(|x| x * scale).collect();
+            assert!(sp2.solve(&zero, &mut other, &mut ws).converged);
+            let gap = other.iter().zip(&u).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
+            assert!(gap < 1e-8, "relaxed from {scale} x the loaded shape: {gap} m away");
+        }
         // e = 0.5: the permanent set is c_max (1 - e²) on the straight part of the front.
         for &i in &front {
             if model.anchors[i].y.abs() < 0.7 {
@@ -865,6 +878,7 @@ mod regression {
             u: u0.clone(),
             f: vec![V2::zeros(); n],
             cache: GradientCache::default(),
+            scratch: Default::default(),
         }];
         let sol = crate::forces::solve(&delta, &entries, &mut vs, 1e-9, &[]);
         assert!(sol.converged, "{sol:?}");

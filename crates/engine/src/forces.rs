@@ -20,7 +20,7 @@
 //! `4n-2` contour unknowns. Links that express the same contact twice (from either body) simply
 //! share its force.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{Cholesky, DMatrix, DVector};
 
 use crate::cyclic::Windowed;
 use crate::equilibrium::{GradientCache, LineTerms, Springs};
@@ -50,6 +50,9 @@ pub struct VehicleSolve<'m> {
     /// The energy's terms at `u` from an earlier solve of this contour, if the caller keeps one
     /// ([`GradientCache::sync`] brings it up to date); on return, the terms at the solution.
     pub cache: GradientCache,
+    /// Buffers of an earlier solve of this contour, if the caller keeps them: a run solves
+    /// forces every contact step, and allocating them each time cost a tenth of the solve.
+    pub scratch: ForceScratch,
 }
 
 impl<'m> VehicleSolve<'m> {
@@ -84,15 +87,19 @@ pub struct ForceSolution {
     pub line_search: usize,
 }
 
-/// One vehicle's working storage for a force solve, kept across its Newton iterations.
-struct Work {
+/// One vehicle's working storage for a force solve, kept across its Newton iterations (and,
+/// through [`VehicleSolve::scratch`], across solves).
+#[derive(Clone, Debug, Default)]
+pub struct ForceScratch {
     /// The entries acting on this vehicle, in the order of `entries`.
     entries: Vec<Entry>,
     /// Its links with the (node, force vector) pairs where each acts.
     links: Vec<LinkOnVehicle>,
     cache: GradientCache,
-    /// Nodes moved since `cache` was last brought up to date; `None` before the first evaluation.
-    moved: Option<Vec<usize>>,
+    /// Whether `cache` has been brought up to date with the solve's start.
+    synced: bool,
+    /// Nodes moved since `cache` was last brought up to date.
+    moved: Vec<usize>,
     /// Gradient of the augmented Lagrangian with respect to this vehicle's displacements.
     grad: Vec<V2>,
     seed: Vec<bool>,
@@ -111,6 +118,29 @@ struct Work {
     trial: Vec<V2>,
     /// The springs and rods along the current Newton direction, for the line search.
     line: LineTerms,
+}
+
+impl ForceScratch {
+    /// Ready for a solve of a contour starting from `u`, keeping the buffers' allocations.
+    fn reset(&mut self, u: &[V2]) {
+        let n = u.len();
+        self.entries.clear();
+        self.links.clear();
+        self.synced = false;
+        self.moved.clear();
+        for v in [&mut self.grad, &mut self.rhs, &mut self.dir, &mut self.gm] {
+            v.clear();
+            v.resize(n, V2::zeros());
+        }
+        self.seed.clear();
+        self.seed.resize(n, false);
+        self.spare.extend(self.z.drain(..).map(|(_, zm)| zm));
+        self.spare.retain(|zm| zm.len() == n);
+        self.act.clear();
+        self.rods.clear();
+        self.trial.clear();
+        self.trial.extend_from_slice(u);
+    }
 }
 
 /// Solves for the link forces and the deformed contours. `delta[l]` is link `l`'s intrusion;
@@ -132,26 +162,14 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
     if nl == 0 {
         return out;
     }
-    let mut work: Vec<Option<Work>> = (0..nv).map(|_| None).collect();
+    let mut work: Vec<Option<ForceScratch>> = (0..nv).map(|_| None).collect();
     for e in entries {
-        let n = veh[e.veh].u.len();
-        let w = work[e.veh].get_or_insert_with(|| Work {
-            entries: Vec::new(),
-            links: Vec::new(),
-            cache: std::mem::take(&mut veh[e.veh].cache),
-            moved: None,
-            grad: vec![V2::zeros(); n],
-            seed: vec![false; n],
-            window: Windowed::default(),
-            rhs: vec![V2::zeros(); n],
-            dir: vec![V2::zeros(); n],
-            z: Vec::new(),
-            spare: Vec::new(),
-            gm: vec![V2::zeros(); n],
-            act: Vec::new(),
-            rods: Vec::new(),
-            trial: veh[e.veh].u.clone(),
-            line: LineTerms::default(),
+        let w = work[e.veh].get_or_insert_with(|| {
+            let vs = &mut veh[e.veh];
+            let mut w = std::mem::take(&mut vs.scratch);
+            w.reset(&vs.u);
+            w.cache = std::mem::take(&mut vs.cache);
+            w
         });
         w.entries.push(*e);
     }
@@ -161,7 +179,7 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
     for (k, &v) in involved.iter().enumerate() {
         slot[v] = k;
     }
-    let mut work: Vec<Work> = work.into_iter().flatten().collect();
+    let mut work: Vec<ForceScratch> = work.into_iter().flatten().collect();
     for w in &mut work {
         let mut links: Vec<usize> = w.entries.iter().map(|e| e.link).collect();
         links.sort_unstable();
@@ -195,6 +213,11 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
     let mut c1 = vec![0.0; nl];
     let mut pos = vec![usize::MAX; nl];
     let mut active: Vec<usize> = Vec::with_capacity(nl);
+    // The Woodbury system, its right-hand side and the buffer its factor is made in.
+    let mut s_mat = DMatrix::<f64>::zeros(0, 0);
+    let mut gy = DVector::<f64>::zeros(0);
+    let mut t = DVector::<f64>::zeros(0);
+    let mut factor = DMatrix::<f64>::zeros(0, 0);
     for update in 0..MAX_UPDATES {
         out.iterations = update + 1;
         for _ in 0..MAX_NEWTON {
@@ -212,21 +235,13 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                     vs.f[e.node] += e.g * force[e.link];
                 }
                 let springs = Springs { model: vs.model, branches: &vs.branches };
-                match w.moved.take() {
-                    None => {
-                        let mut scratch = Vec::new();
-                        w.cache.sync(&springs, &vs.u, &mut scratch);
-                    }
-                    Some(moved) => {
-                        w.cache.update(&springs, &vs.u, &moved);
-                        w.moved = Some(moved);
-                    }
-                }
-                if let Some(m) = w.moved.as_mut() {
-                    m.clear();
+                if w.synced {
+                    w.cache.update(&springs, &vs.u, &w.moved);
                 } else {
-                    w.moved = Some(Vec::new());
+                    w.cache.sync(&springs, &vs.u, &mut w.moved);
+                    w.synced = true;
                 }
+                w.moved.clear();
                 // Largest norms from the largest squared norms: the square root is monotone and
                 // correctly rounded, so this is the same number with one root instead of 2n.
                 // (Comparisons, not `f64::max`: the same for numbers, and without its NaN
@@ -262,8 +277,16 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                 pos[l] = k;
             }
             let na = active.len();
-            let mut s_mat = DMatrix::<f64>::identity(na, na) / kappa;
-            let mut gy = DVector::<f64>::zeros(na);
+            // (Resized only when the active set grows or shrinks: nalgebra's resize copies.)
+            if s_mat.nrows() != na {
+                s_mat = DMatrix::zeros(na, na);
+                gy = DVector::zeros(na);
+                t = DVector::zeros(na);
+                factor = DMatrix::zeros(na, na);
+            }
+            s_mat.fill(0.0);
+            s_mat.fill_diagonal(1.0 / kappa);
+            gy.fill(0.0);
             let mut ok = true;
             for w in work.iter_mut() {
                 // Only the chains that carry a link or an unbalanced force move (see `Windowed`).
@@ -324,17 +347,22 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
             if !ok {
                 break;
             }
-            let t = if na == 0 {
-                DVector::zeros(0)
-            } else {
-                match s_mat.clone().cholesky() {
-                    Some(ch) => ch.solve(&gy),
-                    None => match s_mat.lu().solve(&gy) {
-                        Some(x) => x,
-                        None => break,
-                    },
+            // Factorised in `factor` (handed back by `unpack`), so the loop allocates nothing.
+            if factor.nrows() != na {
+                factor = DMatrix::zeros(na, na);
+            }
+            factor.copy_from(&s_mat);
+            t.copy_from(&gy);
+            match Cholesky::new(std::mem::take(&mut factor)) {
+                Some(ch) => {
+                    ch.solve_mut(&mut t);
+                    factor = ch.unpack();
                 }
-            };
+                None => match s_mat.clone().lu().solve(&gy) {
+                    Some(x) => t = x,
+                    None => break,
+                },
+            }
             for w in work.iter_mut() {
                 for (m, zm) in &w.z {
                     let tm = t[pos[*m]];
@@ -360,7 +388,7 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
             for (w, &v) in work.iter_mut().zip(&involved) {
                 veh[v].springs().prepare_line(&veh[v].u, &w.dir, w.window.covered(), &w.rods, &mut w.line);
             }
-            let mut derivative = |alpha: f64, work: &mut [Work], veh: &[VehicleSolve]| -> f64 {
+            let mut derivative = |alpha: f64, work: &mut [ForceScratch], veh: &[VehicleSolve]| -> f64 {
                 let mut s = 0.0;
                 for (w, &v) in work.iter_mut().zip(&involved) {
                     s += veh[v].springs().line_derivative(&w.line, alpha);
@@ -415,10 +443,9 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                 * alpha;
             for (w, &v) in work.iter_mut().zip(&involved) {
                 let u = &mut veh[v].u;
-                let moved = w.moved.get_or_insert_with(Vec::new);
                 for &i in w.window.covered() {
                     u[i] = w.trial[i];
-                    moved.push(i);
+                    w.moved.push(i);
                 }
             }
             if step < 1e-14 {
@@ -441,7 +468,7 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
         }
     }
     // The applied forces that the final contours balance.
-    for (w, &v) in work.iter_mut().zip(&involved) {
+    for (mut w, &v) in work.into_iter().zip(&involved) {
         let vs = &mut veh[v];
         // Hand the cache back; the next solve's `sync` brings the nodes the last step moved up
         // to date.
@@ -450,6 +477,7 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
         for e in &w.entries {
             vs.f[e.node] += e.g * out.forces[e.link];
         }
+        vs.scratch = w;
     }
     out
 }

@@ -4,7 +4,9 @@
 //! the move, second-order accurate at one force solve per step):
 //! 1. every reference body takes half the last step's impulse and moves rigidly;
 //! 2. contours that carried load in the previous step relax to their unloaded shape (the springs
-//!    unload along their unloading lines, keeping their permanent set);
+//!    unload along their unloading lines, keeping their permanent set); that shape depends on the
+//!    spring laws only, so it is solved again only after a spring reached a new largest crush or
+//!    shear (in a long sliding contact most steps reuse it);
 //! 3. contacts between the relaxed outlines are found ([`crate::contact`]);
 //! 4. the pair forces that close every intrusion are solved for, with all contacts of the step in
 //!    one problem ([`crate::forces`]);
@@ -90,7 +92,15 @@ struct VehicleRun {
     u: Vec<V2>,
     /// Relaxed displacements used for contact detection in the current step.
     u_rel: Vec<V2>,
+    /// Whether `u_rel` is already the relaxed shape under the current `branches`. The relaxed
+    /// shape is the unique minimiser of the contour's energy with no load, so it depends on the
+    /// spring laws only, not on the loaded shape it is reached from: while a contact goes on
+    /// without any spring reaching a new largest crush or shear, it need not be solved again.
+    relaxed_current: bool,
     history: Vec<SpringHistory>,
+    /// Bumped whenever `history` (and so `branches`) changes: a saved state whose version
+    /// matches already holds the same two (the largest part of the state) and need not copy them.
+    history_version: u64,
     /// The spring laws of the next step, from `history` (kept up to date spring by spring: a
     /// step changes the history of the few springs that reached a new largest crush or shear).
     branches: Vec<SpringBranches>,
@@ -106,6 +116,46 @@ struct VehicleRun {
     /// Contact force and moment at the end of the last step (for the next half kick).
     force: V2,
     moment: f64,
+}
+
+impl VehicleRun {
+    /// `dst = self.clone()` into `dst`'s buffers: most steps of a run-out save the state in case
+    /// they must be repeated, and allocating a copy each time cost a tenth of the run.
+    /// (Destructured, so that a new field cannot be forgotten here.)
+    fn save_into(&self, dst: &mut VehicleRun) {
+        let VehicleRun {
+            pos,
+            heading,
+            vel,
+            omega,
+            u,
+            u_rel,
+            relaxed_current,
+            history,
+            history_version,
+            branches,
+            loaded,
+            spring_work,
+            max_crush,
+            node_force,
+            impacted,
+            at_rest,
+            force,
+            moment,
+        } = self;
+        (dst.pos, dst.heading, dst.vel, dst.omega) = (*pos, *heading, *vel, *omega);
+        dst.u.clone_from(u);
+        dst.u_rel.clone_from(u_rel);
+        dst.relaxed_current = *relaxed_current;
+        if dst.history_version != *history_version || dst.history.len() != history.len() {
+            dst.history.clone_from(history);
+            dst.branches.clone_from(branches);
+            dst.history_version = *history_version;
+        }
+        (dst.loaded, dst.spring_work, dst.max_crush) = (*loaded, *spring_work, *max_crush);
+        dst.node_force.clone_from(node_force);
+        (dst.impacted, dst.at_rest, dst.force, dst.moment) = (*impacted, *at_rest, *force, *moment);
+    }
 }
 
 /// What is reported per vehicle, gathered from accepted steps.
@@ -301,6 +351,31 @@ struct State {
     external_moment: f64,
 }
 
+impl State {
+    /// `dst = self.clone()` without allocating (see [`VehicleRun::save_into`]).
+    fn save_into(&self, dst: &mut State) {
+        let State {
+            t,
+            vr,
+            friction_work,
+            tyre_work,
+            external_impulse,
+            external_ang_impulse,
+            external_force,
+            external_moment,
+        } = self;
+        dst.vr.truncate(vr.len());
+        for (d, v) in dst.vr.iter_mut().zip(vr) {
+            v.save_into(d);
+        }
+        let have = dst.vr.len();
+        dst.vr.extend(vr[have..].iter().cloned());
+        (dst.t, dst.friction_work, dst.tyre_work) = (*t, *friction_work, *tyre_work);
+        (dst.external_impulse, dst.external_ang_impulse) = (*external_impulse, *external_ang_impulse);
+        (dst.external_force, dst.external_moment) = (*external_force, *external_moment);
+    }
+}
+
 /// What a step found, for the step control and the bookkeeping.
 struct StepReport {
     contacts: Vec<Contact>,
@@ -425,8 +500,11 @@ impl Run<'_> {
                 relaxed = true;
                 let sp = Springs { model: &models[i], branches: &v.branches };
                 energy_before[i] = sp.spring_energy(&v.u);
-                v.u_rel.copy_from_slice(&v.u);
-                sp.solve(&self.zeros[..v.u.len()], &mut v.u_rel, &mut ws[i]);
+                if !v.relaxed_current {
+                    v.u_rel.copy_from_slice(&v.u);
+                    sp.solve(&self.zeros[..v.u.len()], &mut v.u_rel, &mut ws[i]);
+                    v.relaxed_current = true;
+                }
             }
         }
         // 3. Contacts between the relaxed outlines.
@@ -514,6 +592,7 @@ impl Run<'_> {
                         u: v.u.clone(),
                         f: vec![V2::zeros(); models[i].node_count()],
                         cache: std::mem::take(&mut ws[i].force_cache),
+                        scratch: std::mem::take(&mut ws[i].force_scratch),
                     });
                 }
             }
@@ -756,7 +835,12 @@ impl Run<'_> {
                     let before = *h;
                     h.update(-spr.normal.dot(&u), spr.tangent.dot(&u));
                     if *h != before {
-                        *b = SpringBranches::new(&m.laws[spr.law], &m.tangential_laws[spr.law], h);
+                        v.history_version += 1;
+                        let new = SpringBranches::new(&m.laws[spr.law], &m.tangential_laws[spr.law], h);
+                        if new != *b {
+                            *b = new;
+                            v.relaxed_current = false;
+                        }
                     }
                 }
                 v.u.copy_from_slice(&vs.u);
@@ -768,6 +852,7 @@ impl Run<'_> {
             for (i, w) in ws.iter_mut().enumerate() {
                 if rep.in_contact[i] {
                     w.force_cache = std::mem::take(&mut solves[slot[i]].cache);
+                    w.force_scratch = std::mem::take(&mut solves[slot[i]].scratch);
                 }
             }
             // Second half kick with the new forces, then the closing speeds after it.
@@ -957,6 +1042,8 @@ fn run(
                 omega: sv.velocity.yaw_rate_degs.unwrap_or(0.0).to_radians(),
                 u: vec![V2::zeros(); n],
                 u_rel: vec![V2::zeros(); n],
+                relaxed_current: false,
+                history_version: 0,
                 history: vec![SpringHistory::default(); m.springs.len()],
                 branches: branches(m, &vec![SpringHistory::default(); m.springs.len()]),
                 loaded: false,
@@ -1035,14 +1122,25 @@ fn run(
     let mut dt_next = dt;
     let mut unloading_until = f64::NEG_INFINITY;
     let mut steps = 0usize;
+    // The state before a step that may have to be repeated (kept for its buffers).
+    let mut backup = st.clone();
     while st.t < setup.max_time - 0.5 * dt_min {
         let h = dt_next.min(setup.max_time - st.t).max(dt_min.min(setup.max_time - st.t));
-        let backup = run.contact_possible(&st, h).then(|| st.clone());
+        let saved = run.contact_possible(&st, h);
+        if saved {
+            st.save_into(&mut backup);
+        }
         let mut rep = run.step(&mut st, h, &mut ws);
-        if let (Some(tau), Some(saved)) = (rep.turning, backup)
+        if let Some(tau) = rep.turning
+            && saved
             && tau * h < h - dt_min
         {
-            st = saved;
+            std::mem::swap(&mut st, &mut backup);
+            // The discarded step may have changed the histories under the versions that the
+            // repeated step will count up to again: the next save copies them in full.
+            for v in &mut backup.vr {
+                v.history_version = u64::MAX;
+            }
             diag.shortened_steps += 1;
             rep = run.step(&mut st, (tau * h).max(dt_min), &mut ws);
             // The contact now unloads: sub-step it for a few unloading quarter periods.
