@@ -218,6 +218,8 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
     let mut gy = DVector::<f64>::zeros(0);
     let mut t = DVector::<f64>::zeros(0);
     let mut factor = DMatrix::<f64>::zeros(0, 0);
+    // The first Newton step predicts that the links which carried force last step still do.
+    let mut predict = true;
     for update in 0..MAX_UPDATES {
         out.iterations = update + 1;
         for _ in 0..MAX_NEWTON {
@@ -269,9 +271,36 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
             if gmax <= NEWTON_TOLERANCE * scale {
                 break;
             }
+            // The solve starts from the last step's loaded shape, and a few nanometres of
+            // over-closure there (times the penalty κ) switch off a link that carried kilonewtons:
+            // its Newton step would then relax the contour away from the contact and the line
+            // search cut it to a few per cent. So the first step keeps the links that the guess
+            // loads in the model, at the (negative) penalty force their quadratic gives there:
+            // that step lands on the contact. The line search still follows the true function.
+            let mut predicted = false;
+            if std::mem::take(&mut predict) {
+                for l in 0..nl {
+                    if force[l] == 0.0 && lambda[l] > 0.0 {
+                        force[l] = lambda[l] + kappa * (delta[l] - clo[l]);
+                        predicted = true;
+                    }
+                }
+                if predicted {
+                    for (w, &v) in work.iter_mut().zip(&involved) {
+                        let vs = &mut veh[v];
+                        vs.f.iter_mut().for_each(|x| *x = V2::zeros());
+                        for e in &w.entries {
+                            vs.f[e.node] += e.g * force[e.link];
+                        }
+                        for ((g, gi), fa) in w.grad.iter_mut().zip(&w.cache.grad).zip(&vs.f) {
+                            *g = gi - fa;
+                        }
+                    }
+                }
+            }
             // Newton step (H + κ G_A G_Aᵀ) Δu = -grad by the Woodbury identity.
             active.clear();
-            active.extend((0..nl).filter(|&l| force[l] > 0.0));
+            active.extend((0..nl).filter(|&l| force[l] != 0.0));
             pos.iter_mut().for_each(|p| *p = usize::MAX);
             for (k, &l) in active.iter().enumerate() {
                 pos[l] = k;
@@ -376,14 +405,22 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
             // derivative is non-decreasing and its root is found by regula falsi. A backtracking
             // search would stop at whatever power of two first decreased the energy and waste
             // Newton iterations on each kink of the spring laws.
-            let slope: f64 =
-                work.iter().map(|w| w.window.covered().iter().map(|&i| w.grad[i].dot(&w.dir[i])).sum::<f64>()).sum();
-            if !(slope < 0.0) {
-                break;
-            }
             c1.iter_mut().for_each(|x| *x = 0.0);
             for e in entries {
                 c1[e.link] += e.g.dot(&work[slot[e.veh]].dir[e.node]);
+            }
+            let mut slope: f64 =
+                work.iter().map(|w| w.window.covered().iter().map(|&i| w.grad[i].dot(&w.dir[i])).sum::<f64>()).sum();
+            if predicted {
+                // The true slope: predicted links carry no force yet.
+                slope += (0..nl).filter(|&l| force[l] < 0.0).map(|l| force[l] * c1[l]).sum::<f64>();
+                if !(slope < 0.0) {
+                    // Not a descent direction after all: take the plain Newton step instead.
+                    continue;
+                }
+            }
+            if !(slope < 0.0) {
+                break;
             }
             for (w, &v) in work.iter_mut().zip(&involved) {
                 veh[v].springs().prepare_line(&veh[v].u, &w.dir, w.window.covered(), &w.rods, &mut w.line);
@@ -403,7 +440,7 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
             let (mut a0, mut d0) = (0.0, slope);
             let mut alpha = 1.0;
             let mut d1 = derivative(1.0, &mut work, veh);
-            if d1 > 0.0 {
+            if d1 > 0.1 * slope.abs() {
                 let mut a1 = 1.0;
                 let mut side = 0;
                 for _ in 0..12 {
