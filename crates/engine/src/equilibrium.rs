@@ -27,7 +27,7 @@ use nalgebra::Matrix2;
 use crate::cyclic::{BlockCyclic, Windowed};
 use crate::geometry::{V2, ring_next, ring_prev};
 use crate::law::SpringBranches;
-use crate::model::VehicleModel;
+use crate::model::{Spring, VehicleModel};
 
 const MAX_NEWTON: usize = 60;
 /// See [`Springs::gradient`].
@@ -39,6 +39,54 @@ pub(crate) const ROUND_OFF_FACTOR: f64 = 1e2;
 pub struct Springs<'a> {
     pub model: &'a VehicleModel,
     pub branches: &'a [SpringBranches],
+}
+
+/// Energy of spring `sp` (of `model`) under the laws `br` at its node's displacement `ui`.
+#[inline]
+pub fn spring_potential(model: &VehicleModel, sp: &Spring, br: &SpringBranches, ui: V2) -> f64 {
+    let c = -sp.normal.dot(&ui);
+    let t = sp.tangent.dot(&ui);
+    sp.width * (br.normal.potential(&model.laws[sp.law], c) + br.t_potential(&model.tangential_laws[sp.law], t))
+}
+
+/// Step length along a Newton direction: where the slope `derivative(α)` of a convex, piecewise
+/// quadratic function (springs change branch, rods tighten, links load) vanishes, to a tenth of
+/// `slope`, its (negative) value at `α = 0`. The slope is non-decreasing, so its root is found by
+/// regula falsi (Illinois variant); a full step whose slope is already within that tenth is taken
+/// as it is. A backtracking search would stop at whatever power of two first decreased the
+/// function and waste Newton iterations on each kink of the spring laws.
+pub fn line_root(slope: f64, mut derivative: impl FnMut(f64) -> f64) -> f64 {
+    let tol = 0.1 * slope.abs();
+    let mut d1 = derivative(1.0);
+    if d1 <= tol {
+        return 1.0;
+    }
+    let (mut a0, mut d0, mut a1) = (0.0, slope, 1.0);
+    let mut alpha = 1.0;
+    let mut side = 0;
+    for _ in 0..12 {
+        alpha = a0 - d0 * (a1 - a0) / (d1 - d0);
+        let d = derivative(alpha);
+        if d.abs() <= tol {
+            break;
+        }
+        if d < 0.0 {
+            a0 = alpha;
+            d0 = d;
+            if side == -1 {
+                d1 *= 0.5;
+            }
+            side = -1;
+        } else {
+            a1 = alpha;
+            d1 = d;
+            if side == 1 {
+                d0 *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    alpha
 }
 
 /// Outcome of one equilibrium solve.
@@ -59,6 +107,7 @@ pub struct Workspace {
     seed: Vec<bool>,
     rods: Vec<usize>,
     moved: Vec<usize>,
+    line: LineTerms,
     /// The force solve's cache of this contour (loading tangent), kept between steps.
     pub force_cache: GradientCache,
     /// The force solve's buffers for this contour, kept between steps.
@@ -76,6 +125,7 @@ impl Workspace {
             seed: vec![false; n],
             rods: Vec::new(),
             moved: Vec::new(),
+            line: LineTerms::default(),
             force_cache: GradientCache::new(n),
             force_scratch: Default::default(),
         }
@@ -298,16 +348,7 @@ impl Springs<'_> {
     /// Energy of spring `s` at node displacement `ui`.
     #[inline]
     fn spring_potential(&self, s: usize, ui: V2) -> f64 {
-        let m = self.model;
-        let sp = &m.springs[s];
-        let br = &self.branches[s];
-        let c = -sp.normal.dot(&ui);
-        let t = sp.tangent.dot(&ui);
-        sp.width * (br.normal.potential(&m.laws[sp.law], c) + br.t_potential(&m.tangential_laws[sp.law], t))
-    }
-
-    fn total_energy(&self, u: &[V2], f: &[V2]) -> f64 {
-        self.internal_energy(u) - u.iter().zip(f).map(|(a, b)| a.dot(b)).sum::<f64>()
+        spring_potential(self.model, &self.model.springs[s], &self.branches[s], ui)
     }
 
     /// Gradient of the total energy and, optionally, its Hessian.
@@ -426,8 +467,8 @@ impl Springs<'_> {
     ///
     /// As in the force solve, a Newton step moves only the chains of nodes (joined by taut rods)
     /// that hold an unbalanced node ([`crate::cyclic::Windowed`]); the gradient is kept term by
-    /// term ([`GradientCache`]) and the line search compares the energy of the moved springs and
-    /// rods only, so relaxing a dent costs in proportion to the dent, not to the contour.
+    /// term ([`GradientCache`]) and the line search ([`line_root`]) follows the slope of the moved
+    /// springs and rods only, so relaxing a dent costs in proportion to the dent, not to the contour.
     pub fn solve(&self, f: &[V2], u: &mut [V2], ws: &mut Workspace) -> SolveStats {
         let n = u.len();
         let fmax = f.iter().map(|v| v.norm()).fold(0.0, f64::max);
@@ -435,7 +476,6 @@ impl Springs<'_> {
         let mut recent: Vec<f64> = Vec::with_capacity(3);
         // Round-off floor: a rod's force is its stiffness times a difference of coordinates.
         let floor = ROUND_OFF_FACTOR * self.model.rod_stiffness * self.model.radius_m.max(1.0) * f64::EPSILON;
-        let mut e0 = self.total_energy(u, f);
         ws.cache.sync(self, u, &mut ws.moved);
         ws.trial.copy_from_slice(u);
         for it in 0..MAX_NEWTON {
@@ -477,30 +517,17 @@ impl Springs<'_> {
             ws.rods.sort_unstable();
             ws.rods.dedup();
             let slope: f64 = nodes.iter().map(|&i| ws.grad[i].dot(&ws.step[i])).sum();
-            let before = self.local_energy(u, f, nodes, &ws.rods);
-            let mut alpha = 1.0;
-            let mut accepted = false;
-            let mut change = 0.0;
-            for _ in 0..40 {
-                for &i in nodes {
-                    ws.trial[i] = u[i] + alpha * ws.step[i];
-                }
-                change = self.local_energy(&ws.trial, f, nodes, &ws.rods) - before;
-                if change <= 1e-4 * alpha * slope + 1e-14 * e0.abs() {
-                    accepted = true;
-                    break;
-                }
-                alpha *= 0.5;
-            }
-            if !accepted {
-                // No decrease is possible at machine precision: u is the minimiser.
-                for &i in nodes {
-                    ws.trial[i] = u[i];
-                }
+            if !(slope < 0.0) {
+                // No descent is left at machine precision: u is the minimiser.
                 stats.converged = true;
                 break;
             }
-            e0 += change;
+            self.prepare_line(u, &ws.step, nodes, &ws.rods, &mut ws.line);
+            let load: f64 = nodes.iter().map(|&i| f[i].dot(&ws.step[i])).sum();
+            let alpha = line_root(slope, |a| self.line_derivative(&ws.line, a) - load);
+            for &i in nodes {
+                ws.trial[i] = u[i] + alpha * ws.step[i];
+            }
             let smax = nodes.iter().map(|&i| ws.step[i].norm()).fold(0.0, f64::max) * alpha;
             for &i in nodes {
                 u[i] = ws.trial[i];
@@ -512,25 +539,6 @@ impl Springs<'_> {
             }
         }
         stats
-    }
-
-    /// Energy of the springs of `nodes` and of the rods `rods`, less the work of the forces on
-    /// `nodes`: what changes when only `nodes` move.
-    fn local_energy(&self, u: &[V2], f: &[V2], nodes: &[usize], rods: &[usize]) -> f64 {
-        let m = self.model;
-        let n = u.len();
-        let mut e = 0.0;
-        for &i in nodes {
-            e += self.spring_potential(2 * i, u[i]) + self.spring_potential(2 * i + 1, u[i]) - u[i].dot(&f[i]);
-        }
-        for &i in rods {
-            let j = ring_next(i, n);
-            let stretch = ((m.anchors[j] + u[j]) - (m.anchors[i] + u[i])).norm() - m.rod_limit[i];
-            if stretch > 0.0 {
-                e += 0.5 * m.rod_stiffness * stretch * stretch;
-            }
-        }
-        e
     }
 
     /// Prepares [`Springs::line_derivative`] for the line `u + α·d`, where `d` vanishes off

@@ -23,7 +23,7 @@
 use nalgebra::{Cholesky, DMatrix, DVector};
 
 use crate::cyclic::Windowed;
-use crate::equilibrium::{GradientCache, LineTerms, Springs};
+use crate::equilibrium::{GradientCache, LineTerms, Springs, line_root};
 use crate::geometry::{V2, ring_prev};
 use crate::law::SpringBranches;
 use crate::model::VehicleModel;
@@ -400,11 +400,8 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                     }
                 }
             }
-            // Exact line search: the augmented Lagrangian along the Newton direction is convex and
-            // piecewise quadratic (springs change branch, rods tighten, links load), so its
-            // derivative is non-decreasing and its root is found by regula falsi. A backtracking
-            // search would stop at whatever power of two first decreased the energy and waste
-            // Newton iterations on each kink of the spring laws.
+            // Exact line search ([`line_root`]): the augmented Lagrangian along the Newton
+            // direction is convex and piecewise quadratic.
             c1.iter_mut().for_each(|x| *x = 0.0);
             for e in entries {
                 c1[e.link] += e.g.dot(&work[slot[e.veh]].dir[e.node]);
@@ -437,35 +434,7 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                 out.line_search += 1;
                 s
             };
-            let (mut a0, mut d0) = (0.0, slope);
-            let mut alpha = 1.0;
-            let mut d1 = derivative(1.0, &mut work, veh);
-            if d1 > 0.1 * slope.abs() {
-                let mut a1 = 1.0;
-                let mut side = 0;
-                for _ in 0..12 {
-                    alpha = a0 - d0 * (a1 - a0) / (d1 - d0);
-                    let d = derivative(alpha, &mut work, veh);
-                    if d.abs() <= 0.1 * slope.abs() {
-                        break;
-                    }
-                    if d < 0.0 {
-                        a0 = alpha;
-                        d0 = d;
-                        if side == -1 {
-                            d1 *= 0.5;
-                        }
-                        side = -1;
-                    } else {
-                        a1 = alpha;
-                        d1 = d;
-                        if side == 1 {
-                            d0 *= 0.5;
-                        }
-                        side = 1;
-                    }
-                }
-            }
+            let alpha = line_root(slope, |a| derivative(a, &mut work, veh));
             for (w, &v) in work.iter_mut().zip(&involved) {
                 let u = &veh[v].u;
                 for &i in w.window.covered() {

@@ -30,7 +30,7 @@
 use crate::contact::{self, BodyView, Contact};
 use crate::contour::{Face, Zone};
 use crate::defaults;
-use crate::equilibrium::{Springs, Workspace};
+use crate::equilibrium::{Springs, Workspace, spring_potential};
 use crate::error::{InputError, SimError};
 use crate::forces::{self, Entry, VehicleSolve};
 use crate::geometry::{Aabb, V2, cross, perp, rotate};
@@ -105,6 +105,9 @@ struct VehicleRun {
     /// step changes the history of the few springs that reached a new largest crush or shear).
     branches: Vec<SpringBranches>,
     loaded: bool,
+    /// Spring energy of `u` under `branches`, kept up to date with both (the spring work of a
+    /// step is the difference of two such energies; summing every spring anew cost 4 % of a run).
+    energy: f64,
     spring_work: f64,
     max_crush: f64,
     /// Link force carried by each node at the end of the last step (a starting guess).
@@ -135,6 +138,7 @@ impl VehicleRun {
             history_version,
             branches,
             loaded,
+            energy,
             spring_work,
             max_crush,
             node_force,
@@ -152,7 +156,7 @@ impl VehicleRun {
             dst.branches.clone_from(branches);
             dst.history_version = *history_version;
         }
-        (dst.loaded, dst.spring_work, dst.max_crush) = (*loaded, *spring_work, *max_crush);
+        (dst.loaded, dst.energy, dst.spring_work, dst.max_crush) = (*loaded, *energy, *spring_work, *max_crush);
         dst.node_force.clone_from(node_force);
         (dst.impacted, dst.at_rest, dst.force, dst.moment) = (*impacted, *at_rest, *force, *moment);
     }
@@ -493,13 +497,11 @@ impl Run<'_> {
         let mut ext_moment = 0.0;
         // 2. Relax contours that carried load.
         // The spring laws of the step are `v.branches`: only the end of a step in contact changes them.
-        let mut energy_before: Vec<f64> = vec![0.0; nv];
         let mut relaxed = false;
         for (i, v) in st.vr.iter_mut().enumerate() {
             if v.loaded {
                 relaxed = true;
                 let sp = Springs { model: &models[i], branches: &v.branches };
-                energy_before[i] = sp.spring_energy(&v.u);
                 if !v.relaxed_current {
                     v.u_rel.copy_from_slice(&v.u);
                     sp.solve(&self.zeros[..v.u.len()], &mut v.u_rel, &mut ws[i]);
@@ -825,10 +827,9 @@ impl Run<'_> {
                 v.branches = std::mem::take(&mut solves[slot[i]].branches);
                 let vs = &solves[slot[i]];
                 let sp = Springs { model: &models[i], branches: &v.branches };
-                let e_before = if v.loaded { energy_before[i] } else { sp.spring_energy(&v.u) };
                 let m = &models[i];
-                let (sw, rs) = (sp.spring_energy(&vs.u) - e_before, sp.max_rod_stretch(&vs.u));
-                v.spring_work += sw;
+                let (mut energy, rs) = (sp.spring_energy(&vs.u), sp.max_rod_stretch(&vs.u));
+                v.spring_work += energy - v.energy;
                 rep.rod_stretch = rep.rod_stretch.max(rs);
                 for ((h, b), spr) in v.history.iter_mut().zip(&mut v.branches).zip(&m.springs) {
                     let u = vs.u[spr.node];
@@ -838,12 +839,14 @@ impl Run<'_> {
                         v.history_version += 1;
                         let new = SpringBranches::new(&m.laws[spr.law], &m.tangential_laws[spr.law], h);
                         if new != *b {
+                            energy += spring_potential(m, spr, &new, u) - spring_potential(m, spr, b, u);
                             *b = new;
                             v.relaxed_current = false;
                         }
                     }
                 }
                 v.u.copy_from_slice(&vs.u);
+                v.energy = energy;
                 v.loaded = true;
                 for (nrm, u) in models[i].node_normals.iter().zip(&v.u) {
                     v.max_crush = v.max_crush.max(-nrm.dot(u));
@@ -882,7 +885,9 @@ impl Run<'_> {
         for (i, v) in st.vr.iter_mut().enumerate() {
             if v.loaded && !rep.in_contact[i] {
                 let sp = Springs { model: &models[i], branches: &v.branches };
-                v.spring_work += sp.spring_energy(&v.u_rel) - energy_before[i];
+                let energy = sp.spring_energy(&v.u_rel);
+                v.spring_work += energy - v.energy;
+                v.energy = energy;
                 v.u.copy_from_slice(&v.u_rel);
                 v.loaded = false;
             }
@@ -1043,6 +1048,8 @@ fn run(
                 u: vec![V2::zeros(); n],
                 u_rel: vec![V2::zeros(); n],
                 relaxed_current: false,
+                // Undeformed, never loaded: every spring's potential is zero.
+                energy: 0.0,
                 history_version: 0,
                 history: vec![SpringHistory::default(); m.springs.len()],
                 branches: branches(m, &vec![SpringHistory::default(); m.springs.len()]),
