@@ -341,10 +341,17 @@ impl Windowed {
             }
             ChainFactor::Open(start) => {
                 let f = &self.open[*start..*start + len];
-                // Forward sweep into `out`, then back substitution in place.
+                // Forward sweep into `out`, then back substitution in place. The sweep is zero up
+                // to the first non-zero right-hand side: the force solve's per-link columns have
+                // one or two, somewhere along the chain.
+                let lead = (0..len).take_while(|&p| rhs[ring_add(first, p, n)] == V::zeros()).count();
                 let mut prev = V::zeros();
                 let mut i = first;
-                for (inv, _, lower) in f {
+                for _ in 0..lead {
+                    out[i] = V::zeros();
+                    i = ring_next(i, n);
+                }
+                for (inv, _, lower) in &f[lead..] {
                     prev = inv * (rhs[i] - lower * prev);
                     out[i] = prev;
                     i = ring_next(i, n);

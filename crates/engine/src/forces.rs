@@ -34,8 +34,12 @@ const MAX_UPDATES: usize = 30;
 /// Largest force left unbalanced at any node when a Newton solve stops, relative to the largest
 /// applied force: 1e-7 of 100 kN is 0.01 N, a displacement error of about 0.1 µm.
 const NEWTON_TOLERANCE: f64 = 1e-9;
-/// Penalty stiffness relative to the stiffest node spring of the vehicles in contact.
-const PENALTY_RATIO: f64 = 1e4;
+/// Penalty stiffness relative to the stiffest node spring of the vehicles in contact. It sets
+/// the path, not the answer (every solve ends within the closure tolerance): stiffer, and each
+/// multiplier update gains more but links that sit at zero force flip on and off between Newton
+/// steps; softer, and more updates are needed. On the example impacts 1e3 (three updates at most)
+/// took 10 % fewer Newton iterations than 1e4 and ran 13 % faster.
+const PENALTY_RATIO: f64 = 1e3;
 
 /// One vehicle's share of a force solve.
 pub struct VehicleSolve<'m> {
