@@ -34,12 +34,14 @@ const MAX_UPDATES: usize = 30;
 /// Largest force left unbalanced at any node when a Newton solve stops, relative to the largest
 /// applied force: 1e-7 of 100 kN is 0.01 N, a displacement error of about 0.1 µm.
 const NEWTON_TOLERANCE: f64 = 1e-9;
-/// Penalty stiffness relative to the stiffest node spring of the vehicles in contact. It sets
-/// the path, not the answer (every solve ends within the closure tolerance): stiffer, and each
-/// multiplier update gains more but links that sit at zero force flip on and off between Newton
-/// steps; softer, and more updates are needed. On the example impacts 1e3 (three updates at most)
-/// took 10 % fewer Newton iterations than 1e4 and ran 13 % faster.
-const PENALTY_RATIO: f64 = 1e3;
+/// Penalty stiffness relative to the stiffest node spring of the vehicles in contact, for the
+/// first multiplier update and for the later ones. It sets the path, not the answer (every solve
+/// ends within the closure tolerance): stiffer, and each update gains more, but links that sit at
+/// zero force flip on and off between Newton steps; softer, and more updates are needed. The
+/// first update meets the step's new intrusions and branch changes, where the soft penalty is
+/// robust (on the example impacts 10 % fewer Newton iterations than 1e4); the later ones start
+/// next to the solution, where the stiff one shrinks the closure error ten times faster.
+const PENALTY_RATIO: [f64; 2] = [1e3, 1e4];
 
 /// One vehicle's share of a force solve.
 pub struct VehicleSolve<'m> {
@@ -203,7 +205,7 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
         })
         .fold(0.0, f64::max)
         .max(1.0);
-    let kappa = PENALTY_RATIO * k_node;
+    let mut kappa;
     let mut lambda: Vec<f64> = (0..nl).map(|l| guess.get(l).copied().unwrap_or(0.0).max(0.0)).collect();
     let closure = |veh: &[VehicleSolve], c: &mut Vec<f64>| {
         c.clear();
@@ -226,6 +228,7 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
     let mut predict = true;
     for update in 0..MAX_UPDATES {
         out.iterations = update + 1;
+        kappa = PENALTY_RATIO[update.min(1)] * k_node;
         for _ in 0..MAX_NEWTON {
             out.newton += 1;
             closure(veh, &mut clo);
