@@ -310,7 +310,7 @@ async fn impulse_check(state: State<'_, AppState>, case_number: String, run_uuid
     Ok(recontour_app::companion::record_impulse_check(&state.store, &case_number, &run_uuid).await?)
 }
 
-/// An upright display copy of a case photo.
+/// An upright display copy of a case photo (made once per photo and size).
 #[tauri::command(rename_all = "snake_case")]
 async fn photo_image(
     state: State<'_, AppState>,
@@ -318,7 +318,7 @@ async fn photo_image(
     photo_uuid: String,
     max_side_px: u32,
 ) -> Res<PhotoImage> {
-    Ok(recontour_app::photos::photo_image(&state.store, &case_number, &photo_uuid, max_side_px).await?)
+    Ok(state.photo_copies.photo_image(&state.store, &case_number, &photo_uuid, max_side_px).await?)
 }
 
 /// The overlay of a run's contours on a case photo; with `save`, stored in the case.

@@ -22,6 +22,8 @@ pub struct AppState {
     pub store: Store,
     /// Set by `cancel_run`; the running simulation's observer reads it after every step.
     pub cancel: Arc<AtomicBool>,
+    /// Display copies of photos already made (thumbnails of the case page, overlay backgrounds).
+    pub photo_copies: recontour_app::photos::DisplayCache,
 }
 
 /// Where the case store lives: `RECONTOUR_DB` if set (the end-to-end tests use their own file),
@@ -54,7 +56,7 @@ pub fn run() {
             let path = database_path(app)?;
             let store = tauri::async_runtime::block_on(open_store(&path))
                 .map_err(|e| format!("cannot open the case store {}: {e}", path.display()))?;
-            app.manage(AppState { store, cancel: Arc::new(AtomicBool::new(false)) });
+            app.manage(AppState { store, cancel: Arc::new(AtomicBool::new(false)), photo_copies: Default::default() });
             Ok(())
         })
         .invoke_handler(commands::handler())

@@ -40,15 +40,96 @@ async fn stored_photo(store: &Store, p: &CasePhoto) -> Result<recontour_photo::P
 /// The upright display copy of a case photo.
 pub async fn photo_image(store: &Store, case: &str, photo_uuid: &str, max_side_px: u32) -> Result<PhotoImage> {
     let p = case_photo(store, case, photo_uuid).await?;
-    let photo = stored_photo(store, &p).await?;
+    display_copy(store, &p, max_side_px.clamp(32, 8192)).await
+}
+
+async fn display_copy(store: &Store, p: &CasePhoto, side: u32) -> Result<PhotoImage> {
+    let photo = stored_photo(store, p).await?;
     let (w, h) = photo.upright.dimensions();
-    let side = max_side_px.clamp(32, 8192);
     Ok(PhotoImage {
         data_url: data_url(&thumbnail_png(&photo.upright, side)),
         width_px: w,
         height_px: h,
         scale: f64::from(w.max(h).max(side)) / f64::from(side),
     })
+}
+
+/// Display copies already made, by the photo's content (its SHA-256) and size. The case page asks
+/// for a thumbnail of every photo each time it is shown, and each one meant decoding the whole
+/// photo again (a quarter of a second for ten megapixels). Stored photos never change (they are
+/// content-addressed), so a copy stays right; the oldest go first once the copies together pass
+/// `max_bytes`.
+#[derive(Debug)]
+pub struct DisplayCache {
+    max_bytes: usize,
+    inner: std::sync::Mutex<CacheInner>,
+}
+
+#[derive(Debug, Default)]
+struct CacheInner {
+    copies: std::collections::HashMap<(String, u32), PhotoImage>,
+    /// Keys in the order they were made, oldest first.
+    order: std::collections::VecDeque<(String, u32)>,
+    bytes: usize,
+    hits: u64,
+}
+
+impl Default for DisplayCache {
+    /// 64 MB: a few hundred thumbnails and a dozen overlay-sized copies.
+    fn default() -> Self {
+        DisplayCache::new(64 << 20)
+    }
+}
+
+impl DisplayCache {
+    pub fn new(max_bytes: usize) -> Self {
+        DisplayCache { max_bytes, inner: Default::default() }
+    }
+
+    /// [`photo_image`], from the cache when the same photo was shown at the same size before.
+    pub async fn photo_image(
+        &self,
+        store: &Store,
+        case: &str,
+        photo_uuid: &str,
+        max_side_px: u32,
+    ) -> Result<PhotoImage> {
+        let p = case_photo(store, case, photo_uuid).await?;
+        let key = (p.sha256.clone(), max_side_px.clamp(32, 8192));
+        {
+            let mut c = self.lock();
+            if let Some(img) = c.copies.get(&key).cloned() {
+                c.hits += 1;
+                return Ok(img);
+            }
+        }
+        let img = display_copy(store, &p, key.1).await?;
+        let mut c = self.lock();
+        if !c.copies.contains_key(&key) {
+            c.bytes += img.data_url.len();
+            c.order.push_back(key.clone());
+            c.copies.insert(key, img.clone());
+            while c.bytes > self.max_bytes && c.order.len() > 1 {
+                if let Some(old) = c.order.pop_front()
+                    && let Some(gone) = c.copies.remove(&old)
+                {
+                    c.bytes -= gone.data_url.len();
+                }
+            }
+        }
+        Ok(img)
+    }
+
+    /// How many copies are kept, and how many requests they answered.
+    pub fn stats(&self) -> (usize, u64) {
+        let c = self.lock();
+        (c.copies.len(), c.hits)
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, CacheInner> {
+        // A panic while holding the lock leaves only whole entries behind: the cache stays usable.
+        self.inner.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
 }
 
 fn data_url(png: &[u8]) -> String {

@@ -96,4 +96,19 @@ async fn a_saved_overlay_is_two_case_photos_carrying_their_record() {
     let img = photos::photo_image(&store, demo::DEMO_CASE, &photo.photo.uuid, 300).await.expect("image");
     assert_eq!((img.width_px, img.height_px), (1200, 800));
     assert!((img.scale - 4.0).abs() < 1e-12);
+
+    // The cache gives the same copy, and the second time without decoding; a copy that would
+    // pass its size limit pushes the oldest out.
+    let cache = photos::DisplayCache::new(img.data_url.len() + 1);
+    let first = cache.photo_image(&store, demo::DEMO_CASE, &photo.photo.uuid, 300).await.expect("cached");
+    assert_eq!(first.data_url, img.data_url);
+    assert_eq!(cache.stats(), (1, 0));
+    let again = cache.photo_image(&store, demo::DEMO_CASE, &photo.photo.uuid, 300).await.expect("again");
+    assert_eq!(again.data_url, img.data_url);
+    assert_eq!(cache.stats(), (1, 1));
+    let small = cache.photo_image(&store, demo::DEMO_CASE, &photo.photo.uuid, 100).await.expect("small");
+    assert!(small.data_url.len() < img.data_url.len() / 2);
+    assert_eq!(cache.stats().0, 1, "the 300 px copy made room for the 100 px one");
+    let e = cache.photo_image(&store, demo::DEMO_CASE, "nope", 300).await.expect_err("missing");
+    assert!(e.to_string().contains("no photo nope"), "{e}");
 }
