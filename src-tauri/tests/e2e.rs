@@ -336,33 +336,37 @@ async fn walk(c: &Client, tmp: &Path) -> Result<(), E> {
     find(c, r#"#case-vehicles tr[data-vehicle="polo"]"#).await?;
     click(c, "#tab-scene").await?;
     click(c, "#add-to-scene-polo").await?;
-    // The pointer goes to the golf's middle, given relative to the scene's centre (WebDriver
-    // does not point at SVG groups directly).
-    find(c, r#"#scene-svg g[data-vehicle="golf"]"#).await?;
-    // The third vehicle's panel changes the layout: bring the scene into view and wait until the
-    // golf stays put for two frames, or the pointer may land where the golf was a moment ago.
+    // The pointer goes to the middle of the golf's body, in viewport coordinates. The third
+    // vehicle's panel changes the layout, so first bring the scene into view and wait until the
+    // body stays put for two frames and is what the browser finds at that point; on a loaded
+    // machine the pointer could otherwise land where the golf was a moment ago.
+    find(c, r#"#scene-svg g[data-vehicle="polo"]"#).await?;
     let scene_el = find(c, "#scene-svg").await?;
     c.execute("arguments[0].scrollIntoView({block: 'center'});", vec![serde_json::to_value(&scene_el)?]).await?;
-    wait_for("the scene layout to settle", || async {
-        Ok(c.execute(
-            "const g = () => JSON.stringify(document.querySelector('#scene-svg g[data-vehicle=\"golf\"]').getBoundingClientRect()); \
-             const a = g(); return new Promise(r => requestAnimationFrame(() => requestAnimationFrame(() => r(a === g()))));",
-            vec![],
-        )
-        .await?
-            == json!(true))
+    let at = std::cell::Cell::new([0.0f64; 2]);
+    wait_for("the golf to stay put under the pointer", || async {
+        let found = c
+            .execute(
+                "const r = () => { const b = document.querySelector('#scene-svg g[data-body=\"golf\"]').getBoundingClientRect(); \
+                   return [Math.round(b.x + b.width / 2), Math.round(b.y + b.height / 2)]; }; \
+                 const a = r(); \
+                 return new Promise(done => requestAnimationFrame(() => requestAnimationFrame(() => { \
+                   const b = r(); const e = document.elementFromPoint(b[0], b[1]); \
+                   const hit = e && e.closest('g[data-vehicle]'); \
+                   done(a[0] === b[0] && a[1] === b[1] && hit && hit.dataset.vehicle === 'golf' ? b : null); })));",
+                vec![],
+            )
+            .await?;
+        Ok(match serde_json::from_value::<Option<[f64; 2]>>(found)? {
+            Some(p) => {
+                at.set(p);
+                true
+            }
+            None => false,
+        })
     })
     .await?;
-    let offset: Vec<f64> = serde_json::from_value(
-        c.execute(
-            "const s = document.querySelector('#scene-svg').getBoundingClientRect(); \
-             const g = document.querySelector('#scene-svg g[data-vehicle=\"golf\"]').getBoundingClientRect(); \
-             return [g.x + g.width / 2 - (s.x + s.width / 2), g.y + g.height / 2 - (s.y + s.height / 2)];",
-            vec![],
-        )
-        .await?,
-    )?;
-    let scene = find(c, "#scene-svg").await?;
+    let at = at.get();
     c.execute(
         "window.__frames = []; window.__stop = false; \
          const f = (t) => { window.__frames.push(t); if (!window.__stop) requestAnimationFrame(f); }; \
@@ -371,7 +375,7 @@ async fn walk(c: &Client, tmp: &Path) -> Result<(), E> {
     )
     .await?;
     let mut mouse = MouseActions::new("mouse".into())
-        .then(PointerAction::MoveToElement { element: scene, duration: None, x: offset[0], y: offset[1] })
+        .then(PointerAction::MoveTo { duration: None, x: at[0], y: at[1] })
         .then(PointerAction::Down { button: MOUSE_BUTTON_LEFT });
     for _ in 0..60 {
         mouse = mouse.then(PointerAction::MoveBy { duration: Some(Duration::from_millis(16)), x: 2.0, y: 1.0 });
@@ -382,9 +386,15 @@ async fn walk(c: &Client, tmp: &Path) -> Result<(), E> {
         serde_json::from_value(c.execute("window.__stop = true; return window.__frames;", vec![]).await?)?;
     let worst = frames.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
     println!("dragging a vehicle among three: {} frames, longest {worst:.1} ms", frames.len());
-    let x: String =
-        find(c, r#"div[data-vehicle-panel="golf"] input[name=x_m]"#).await?.prop("value").await?.unwrap_or_default();
-    assert!(x.parse::<f64>().is_ok_and(|x| x > 0.5), "the dragged vehicle's x is {x} m, expected it moved right");
+    // The move is committed on pointer-up and shown at the next render.
+    let x_field = r#"div[data-vehicle-panel="golf"] input[name=x_m]"#;
+    let moved = wait_for("the dragged golf's x to grow past 0.5 m", || async {
+        let x = find(c, x_field).await?.prop("value").await?.unwrap_or_default();
+        Ok(x.parse::<f64>().is_ok_and(|x| x > 0.5))
+    })
+    .await;
+    let x = find(c, x_field).await?.prop("value").await?.unwrap_or_default();
+    assert!(moved.is_ok(), "the dragged vehicle's x is {x} m, expected it moved right (pointer at {at:?})");
     screenshot(c, "06b-scene-three-vehicles").await?;
 
     // Import a DXF drawing as a vehicle and find it in the library.
@@ -442,13 +452,20 @@ async fn photo_overlay(c: &Client, tmp: &Path) -> Result<(), E> {
     })
     .await?;
     c.execute("arguments[0].scrollIntoView({block: 'center'});", vec![serde_json::to_value(&img)?]).await?;
-    let (_, _, w, h) = img.rectangle().await?;
-    // Click each marker where it is drawn (offsets from the image centre, in CSS pixels).
+    // Click each marker where it is drawn, in viewport coordinates (CSS pixels): relative to the
+    // image's box rather than to WebDriver's "in-view centre", which moves if part of it is hidden.
+    let [left, top, w, h]: [f64; 4] = serde_json::from_value(
+        c.execute(
+            "const b = arguments[0].getBoundingClientRect(); return [b.left, b.top, b.width, b.height];",
+            vec![serde_json::to_value(&img)?],
+        )
+        .await?,
+    )?;
     for m in recontour_photo::synthetic::marker_points(&cam) {
-        let x = (m.px[0] + 0.5) / 1200.0 * w - w / 2.0;
-        let y = (m.px[1] + 0.5) / 800.0 * h - h / 2.0;
+        let x = left + (m.px[0] + 0.5) / 1200.0 * w;
+        let y = top + (m.px[1] + 0.5) / 800.0 * h;
         let mouse = MouseActions::new("mouse".into())
-            .then(PointerAction::MoveToElement { element: img.clone(), duration: None, x: x.round(), y: y.round() })
+            .then(PointerAction::MoveTo { duration: None, x: x.round(), y: y.round() })
             .then(PointerAction::Down { button: MOUSE_BUTTON_LEFT })
             .then(PointerAction::Up { button: MOUSE_BUTTON_LEFT });
         c.perform_actions(mouse).await?;
