@@ -40,7 +40,13 @@ async fn stored_photo(store: &Store, p: &CasePhoto) -> Result<recontour_photo::P
 /// The upright display copy of a case photo.
 pub async fn photo_image(store: &Store, case: &str, photo_uuid: &str, max_side_px: u32) -> Result<PhotoImage> {
     let p = case_photo(store, case, photo_uuid).await?;
-    display_copy(store, &p, max_side_px.clamp(32, 8192)).await
+    display_copy(store, &p, display_side(max_side_px)).await
+}
+
+/// The longest side of a display copy, for the one asked for: from a 32 px icon to 8192 px,
+/// beyond which no screen shows more and a data URL only grows.
+fn display_side(max_side_px: u32) -> u32 {
+    max_side_px.clamp(32, 8192)
 }
 
 async fn display_copy(store: &Store, p: &CasePhoto, side: u32) -> Result<PhotoImage> {
@@ -95,7 +101,7 @@ impl DisplayCache {
         max_side_px: u32,
     ) -> Result<PhotoImage> {
         let p = case_photo(store, case, photo_uuid).await?;
-        let key = (p.sha256.clone(), max_side_px.clamp(32, 8192));
+        let key = (p.sha256.clone(), display_side(max_side_px));
         {
             let mut c = self.lock();
             if let Some(img) = c.copies.get(&key).cloned() {
