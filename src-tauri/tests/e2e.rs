@@ -220,9 +220,12 @@ async fn walk(c: &Client, tmp: &Path) -> Result<(), E> {
     find(c, "#results-table").await?;
     let t0 = find(c, "#anim-time").await?.text().await?;
     click(c, "#anim-play").await?;
-    tokio::time::sleep(Duration::from_millis(800)).await;
+    // Frames come later on a loaded machine: wait for the clock to move rather than a fixed time.
+    let moved =
+        wait_for("the animation's time to move", || async { Ok(find(c, "#anim-time").await?.text().await? != t0) })
+            .await;
     let t1 = find(c, "#anim-time").await?.text().await?;
-    assert_ne!(t0, t1, "the animation's time did not move after Play");
+    assert!(moved.is_ok(), "the animation's time did not move after Play: {t0} then {t1}");
     let v: String = find(c, "#anim-slider").await?.prop("value").await?.unwrap_or_default();
     assert!(v.parse::<f64>().unwrap_or(0.0) > 0.0, "the slider stayed at {v}");
     screenshot(c, "03-demo-results").await?;
@@ -589,7 +592,12 @@ async fn uncertainty(c: &Client, tmp: &Path, result: &Value) -> Result<(), E> {
     let cli: Value = serde_json::from_str(&std::fs::read_to_string(&out)?)?;
     let p50 = cli["vehicles"][0]["delta_v_kmh"]["p50"].as_f64().ok_or("p50")?;
     assert_eq!(shown, format!("{p50:.1}"), "the app's p50 against the command line's");
-    assert_eq!(find(c, "#study-progress-text").await?.text().await?, "40 / 40 runs");
+    let done = wait_for("the progress to read 40 / 40", || async {
+        Ok(find(c, "#study-progress-text").await?.text().await? == "40 / 40 runs")
+    })
+    .await;
+    let text = find(c, "#study-progress-text").await?.text().await?;
+    assert!(done.is_ok(), "the study's progress reads {text:?}, expected \"40 / 40 runs\"");
     find(c, "#mc-scatter circle").await?;
     c.execute("document.querySelector('#mc-results').scrollIntoView({block: 'start'});", vec![]).await?;
     screenshot(c, "14-montecarlo").await?;
