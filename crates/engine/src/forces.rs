@@ -38,9 +38,13 @@ const NEWTON_TOLERANCE: f64 = 1e-9;
 /// first multiplier update and for the later ones. It sets the path, not the answer (every solve
 /// ends within the closure tolerance): stiffer, and each update gains more, but links that sit at
 /// zero force flip on and off between Newton steps; softer, and more updates are needed. The
-/// first update meets the step's new intrusions and branch changes, where the soft penalty is
-/// robust (on the example impacts 10 % fewer Newton iterations than 1e4); the later ones start
-/// next to the solution, where the stiff one shrinks the closure error ten times faster.
+/// first update of a solve with new intrusions meets them and the branch changes, where the soft
+/// penalty is robust (on the example impacts 10 % fewer Newton iterations than 1e4); the later
+/// ones start next to the solution, where the stiff one shrinks the closure error ten times
+/// faster. A solve whose intruded links all carried force last step (a contact that goes on, as
+/// in a long sliding contact) starts there too, and takes the stiff one from the first update:
+/// most such solves then end after one update instead of two (13 % fewer Newton iterations in
+/// the example's run-out).
 const PENALTY_RATIO: [f64; 2] = [1e3, 1e4];
 
 /// One vehicle's share of a force solve.
@@ -224,11 +228,19 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
     let mut gy = DVector::<f64>::zeros(0);
     let mut t = DVector::<f64>::zeros(0);
     let mut factor = DMatrix::<f64>::zeros(0, 0);
-    // The first Newton step predicts that the links which carried force last step still do.
-    let mut predict = true;
+    // The first Newton step of each update predicts that the links which carried force before it
+    // still do (see below): at a new update the multipliers and the penalty change, and a link
+    // that the previous update left a few nanometres over-closed would otherwise switch off.
+    let mut predict;
+    // A link that starts intruded without a force from the last step is a new intrusion: only
+    // then is the soft penalty needed (see PENALTY_RATIO).
+    closure(veh, &mut clo);
+    let fresh = (0..nl).any(|l| lambda[l] == 0.0 && delta[l] > clo[l]);
+    let first = if fresh { 0 } else { 1 };
     for update in 0..MAX_UPDATES {
         out.iterations = update + 1;
-        kappa = PENALTY_RATIO[update.min(1)] * k_node;
+        kappa = PENALTY_RATIO[(update + first).min(1)] * k_node;
+        predict = true;
         for _ in 0..MAX_NEWTON {
             out.newton += 1;
             closure(veh, &mut clo);
