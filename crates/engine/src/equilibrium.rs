@@ -12,7 +12,7 @@
 //! (`k_r` = [`crate::defaults::ROD_STIFFNESS_RATIO`] × the stiffest node spring), which keeps the
 //! stretch far below the rod tolerance; the result reports the largest stretch found.
 //!
-//! Newton's method with a backtracking line search minimises `E`. The Hessian couples each node
+//! Newton's method with an exact line search ([`line_root`]) minimises `E`. The Hessian couples each node
 //! only to its two neighbours, so every Newton system is cyclic block-tridiagonal and solved in
 //! O(n) by [`crate::cyclic`]. The gradient of `E` is the residual of the paper's equilibrium
 //! equations; convergence is declared when it is negligible against the forces involved.
@@ -20,7 +20,7 @@
 //! The engine uses this solve to relax a loaded contour (no forces): every loaded spring then
 //! leaves its kink along its unloading line, so the tangent takes the unloading slope there
 //! ([`crate::law::Branch::unloading_stiffness`]) and the first Newton step lands close to the
-//! spring-back instead of overshooting it `1/e²`-fold and backtracking.
+//! spring-back instead of overshooting it `1/e²`-fold and searching back along the line.
 
 use nalgebra::Matrix2;
 

@@ -10,9 +10,9 @@
 //! It is solved by the augmented Lagrangian method: for multipliers `λ`, minimise
 //! `Σ_v E_v(u_v) + Σ_l [max(0, λ_l + κ(δ_l - closure_l))² - λ_l²] / 2κ`
 //! over all contours at once, then set `λ_l ← max(0, λ_l + κ(δ_l - closure_l))`; each update
-//! shrinks the closure error by about `k_link / κ`. The minimisation is Newton's method with a
-//! backtracking line search on that (convex, C¹) function, so it converges whatever the spring
-//! laws do — stiff unloading lines that turn into soft loading curves, rods that tighten. Its
+//! shrinks the closure error by about `k_link / κ`. The minimisation is Newton's method with an
+//! exact line search ([`line_root`]) on that (convex, C¹) function, so it converges whatever the
+//! spring laws do — stiff unloading lines that turn into soft loading curves, rods that tighten. Its
 //! Hessian is block-diagonal over vehicles, each block the cyclic block-tridiagonal tangent of a
 //! contour (O(n) factorisation, [`crate::cyclic`]), plus `κ·g_l·g_lᵀ` for each link that carries
 //! force. Those low-rank terms are taken in by the Woodbury identity: one O(n) solve per link and
