@@ -631,6 +631,8 @@ impl Run<'_> {
                 .map(|l| if l.node_body < nv { st.vr[l.node_body].node_force[l.node] } else { 0.0 })
                 .collect();
             let mut sol = forces::solve(&delta, &entries, &mut solves, self.setup.closure_tol, &guess);
+            rep.newton += sol.newton;
+            rep.line_search += sol.line_search;
             // Close what the solve left inside the other bodies' deformed outlines.
             for _ in 0..MAX_CONTACT_ROUNDS {
                 let deformed: Vec<Vec<V2>> = (0..nb)
@@ -696,8 +698,6 @@ impl Run<'_> {
                 }
             }
             rep.force_iterations = sol.iterations;
-            rep.newton += sol.newton;
-            rep.line_search += sol.line_search;
             rep.force_converged = sol.converged;
             rep.closure_residual = sol.residual_m;
             // 5. Forces on the bodies, each at the (deformed) node where it acts.
