@@ -331,6 +331,32 @@ async fn walk(c: &Client, tmp: &Path) -> Result<(), E> {
     find(c, r#"#run-list tr[data-model="impulse"]"#).await?;
     screenshot(c, "07b-impulse-check").await?;
 
+    // The same scene checked at half the time step: the changes the window shows against
+    // `recontour simulate` on the scenario with `solver.step_check`.
+    click(c, "#tab-scene").await?;
+    click(c, "#step-check").await?;
+    click(c, "#run-button").await?;
+    find(c, "#step-check-result").await?;
+    screenshot(c, "07c-step-check").await?;
+    let mut checked = s.clone();
+    checked["solver"] = json!({ "step_check": true });
+    let expected_check = simulate_with_cli(&checked, tmp);
+    for v in expected_check["step_check"]["vehicles"].as_array().expect("step-check vehicles") {
+        let id = v["id"].as_str().expect("id");
+        for key in ["delta_v_change_kmh", "rest_shift_m"] {
+            let cell = format!(r#"#step-check-result tr[data-vehicle="{id}"] td[data-col="{key}"]"#);
+            let want = v[key].as_f64().ok_or(format!("{id}: no {key} in the CLI's check"))?;
+            let shown: f64 = attr(c, &cell, "data-value").await?.parse()?;
+            assert!((shown - want).abs() <= 1e-9, "{id}: {key} shown {shown}, simulate gives {want}");
+        }
+        println!(
+            "{id}: at half the time step delta-V moves {:.3} km/h, the rest position {:.3} m",
+            v["delta_v_change_kmh"], v["rest_shift_m"]
+        );
+    }
+    click(c, "#tab-scene").await?;
+    click(c, "#step-check").await?;
+
     // A third vehicle, then a drag in the scene: the longest frame while the pointer moves.
     click(c, "#tab-vehicles").await?;
     type_into(c, "#add-vehicle-id", "vw-polo-2009").await?;

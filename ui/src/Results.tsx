@@ -121,7 +121,48 @@ const COLS: [keyof VehicleResult, string, (x: number) => number, number][] = [
 ];
 
 /** The per-vehicle results: each cell shows one decimal, `data-value` the number as computed. */
-export function VehicleTable({ result, id }: { result: SimResult; id?: string }) {
+export /** How far the results moved when the scene was run again at half the time step. */
+function StepCheckTable({ result: r }: { result: SimResult }) {
+  const c = r.step_check!;
+  const opt = (x: number | null, d: number) => (x === null ? '–' : fmt(x, d));
+  return (
+    <div id="step-check-result">
+      <h4>
+        Time-step check at {c.time_step_ms} ms (run: {r.settings.time_step_ms} ms) ·{' '}
+        <span class={c.within_limits ? 'ok' : 'warn'}>{c.within_limits ? 'converged' : 'not converged'}</span>
+      </h4>
+      <table class="grid small">
+        <thead>
+          <tr>
+            <th>Vehicle</th>
+            <th class="num">Δv change (km/h)</th>
+            <th class="num">vf change (km/h)</th>
+            <th class="num">Ed change (kJ)</th>
+            <th class="num">Rest moves (m)</th>
+            <th class="num">Rest heading (deg)</th>
+          </tr>
+        </thead>
+        <tbody>
+          {c.vehicles.map((v) => (
+            <tr data-vehicle={v.id}>
+              <td>{v.id}</td>
+              <td class="num" data-col="delta_v_change_kmh" data-value={v.delta_v_change_kmh}>{fmt(v.delta_v_change_kmh, 2)}</td>
+              <td class="num">{fmt(v.vf_change_kmh, 2)}</td>
+              <td class="num">{fmt(jToKj(v.deformation_energy_change_j), 1)}</td>
+              <td class="num" data-col="rest_shift_m" data-value={v.rest_shift_m ?? ''}>{v.rest_state_agrees ? opt(v.rest_shift_m, 2) : 'at rest in one run only'}</td>
+              <td class="num">{opt(v.rest_heading_change_deg, 1)}</td>
+            </tr>
+          ))}
+        </tbody>
+      </table>
+      <p class="hint">
+        Limits: {c.limits.delta_v_kmh} km/h of Δv, {c.limits.rest_m} m and {c.limits.rest_heading_deg} deg of rest position. Changes are the half-step run minus this run.
+      </p>
+    </div>
+  );
+}
+
+function VehicleTable({ result, id }: { result: SimResult; id?: string }) {
   return (
     <table id={id} class="grid results">
       <thead>
@@ -213,6 +254,7 @@ function RunResults({ view, caseNumber, onChanged }: { view: RunView; caseNumber
             </ul>
           </div>
         )}
+        {r.step_check && <StepCheckTable result={r} />}
         <div class="two-col">
           <div class="col-main">
             <h4>Balances</h4>

@@ -164,7 +164,7 @@ export function SceneTab({ detail, active, onRun }: { detail: CaseDetail; active
             Run (RODM)
           </button>
           <progress id="run-progress" max={1} value={frac} title={progress ? `t = ${progress.t_s.toFixed(3)} s` : ''} />
-          <span class="mono small run-t">{progress ? `t = ${progress.t_s.toFixed(3)} / ${progress.max_time_s} s${progress.in_contact ? ' · contact' : ''}` : running ? 'starting…' : ''}</span>
+          <span class="mono small run-t">{progress ? `${progress.step_check ? 'time-step check: ' : ''}t = ${progress.t_s.toFixed(3)} / ${progress.max_time_s} s${progress.in_contact ? ' · contact' : ''}` : running ? 'starting…' : ''}</span>
           <button id="cancel-run" disabled={!running} onClick={() => cancelRun().catch(showError)}>
             Cancel
           </button>
@@ -217,8 +217,12 @@ export function SceneTab({ detail, active, onRun }: { detail: CaseDetail; active
             <NumField id="time-step-ms" spec={SPECS.time_step_ms} value={scene.time_step_ms} placeholder="default" onCommit={(x) => edit((s) => ({ ...s, time_step_ms: x }))} />
             <NumField id="max-time-s" spec={SPECS.max_time_s} value={scene.max_time_s} placeholder="default" onCommit={(x) => edit((s) => ({ ...s, max_time_s: x }))} />
             <NumField id="nodes-per-vehicle" spec={SPECS.nodes_per_vehicle} value={scene.nodes_per_vehicle} placeholder="default" onCommit={(x) => edit((s) => ({ ...s, nodes_per_vehicle: x }))} />
+            <label>
+              <input type="checkbox" id="step-check" checked={scene.step_check} onChange={(e) => { const on = e.currentTarget.checked; edit((s) => ({ ...s, step_check: on })); }} />{' '}
+              Check at half the time step
+            </label>
           </div>
-          <p class="hint">Empty fields take the engine defaults (listed with each result).</p>
+          <p class="hint">Empty fields take the engine defaults (listed with each result). The check runs the scene a second time at half the time step and reports how far delta-V and the rest positions move.</p>
         </Section>
         <ObstaclesPanel obstacles={scene.obstacles} edit={edit} />
       </div>

@@ -75,6 +75,16 @@ describe('scenario -> scene -> scenario', () => {
     expect(out.solver).toEqual({ corner_angle_deg: 30, max_time_s: 5 });
     expect(out.obstacles).toEqual(loaded.obstacles);
   });
+  it('the time-step check is read, written only when on, and removed when turned off', () => {
+    const s = sceneFromScenario(structuredClone(loaded));
+    expect(s.step_check).toBe(false);
+    expect('step_check' in (scenarioOf(s).solver as object)).toBe(false);
+    const on = scenarioOf({ ...s, step_check: true });
+    expect(on.solver).toEqual({ time_step_ms: 2, corner_angle_deg: 30, step_check: true });
+    const back = sceneFromScenario(on);
+    expect(back.step_check).toBe(true);
+    expect(scenarioOf({ ...back, step_check: false }).solver).toEqual({ time_step_ms: 2, corner_angle_deg: 30 });
+  });
   it('removing every obstacle keeps an explicit empty list only if one was loaded', () => {
     const s = removeObstacle(sceneFromScenario(structuredClone(loaded)), 0);
     expect(scenarioOf(s).obstacles).toEqual([]);

@@ -52,6 +52,8 @@ export interface SceneState {
   time_step_ms: number | null;
   max_time_s: number | null;
   nodes_per_vehicle: number | null;
+  /** Run again at half the time step and report how far the results move (`solver.step_check`). */
+  step_check: boolean;
   vehicles: SceneVehicle[];
   obstacles: Obstacle[];
   raw: Json;
@@ -133,6 +135,7 @@ export function sceneFromScenario(scenario: string | Json): SceneState {
     time_step_ms: optNum(sol.time_step_ms),
     max_time_s: optNum(sol.max_time_s),
     nodes_per_vehicle: optNum(sol.nodes_per_vehicle),
+    step_check: sol.step_check === true,
     vehicles: Array.isArray(r.vehicles) ? r.vehicles.map(vehicleFromJson) : [],
     obstacles: Array.isArray(r.obstacles) ? (r.obstacles as Obstacle[]) : [],
     raw: r,
@@ -179,6 +182,7 @@ export function sceneFromCaseVehicles(vehicles: CaseVehicle[], name = DEFAULT_SC
     time_step_ms: null,
     max_time_s: null,
     nodes_per_vehicle: null,
+    step_check: false,
     vehicles: vehicles.map(sceneVehicleOf),
     obstacles: [],
     raw: { format: SCENARIO_FORMAT, name, environment: { road_friction: DEFAULT_ROAD_FRICTION } },
@@ -252,6 +256,9 @@ export function scenarioOf(s: SceneState): Json {
   setOpt(sol, 'time_step_ms', s.time_step_ms);
   setOpt(sol, 'max_time_s', s.max_time_s);
   setOpt(sol, 'nodes_per_vehicle', s.nodes_per_vehicle);
+  // Written only when on, so that a scenario without the key loads and saves unchanged.
+  if (s.step_check) sol.step_check = true;
+  else delete sol.step_check;
   if (Object.keys(sol).length > 0 || 'solver' in s.raw) out.solver = sol;
   else delete out.solver;
   out.vehicles = s.vehicles.map(vehicleJson);

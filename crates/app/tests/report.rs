@@ -323,3 +323,59 @@ async fn a_report_prints_the_studies_of_its_scenario() {
     }
     assert!(!text.contains("No uncertainty analysis"), "the no-studies paragraph must give way to the studies");
 }
+
+#[tokio::test]
+async fn a_run_checked_at_half_the_time_step_reports_the_check() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let (store, _) = Store::open(&dir.path().join("cases.sqlite"), "Dr. Jörg Müller").await.expect("open");
+    demo::seed_demo_case(&store).await.expect("seed");
+    let d = store.case_detail(demo::DEMO_CASE).await.expect("case");
+    let first = &d.runs[0];
+    let (_, text) = store
+        .scenario_json(demo::DEMO_CASE, &first.scenario_name, Some(first.scenario_version))
+        .await
+        .expect("scenario");
+    let mut s: serde_json::Value = serde_json::from_str(&text).expect("json");
+    s["solver"]["step_check"] = true.into();
+    let checked = s.to_string();
+    let out = recontour_app::run_scenario_quiet(
+        &store,
+        demo::DEMO_CASE,
+        recontour_app::ScenarioSource::Text { text: &checked, file: "checked.json" },
+    )
+    .await
+    .expect("run");
+    let c = out.result.step_check.as_ref().expect("the run carries its check");
+    let r = reports::build_report(&store, demo::DEMO_CASE, Some(&out.run.uuid), Paper::A4, None, false)
+        .await
+        .expect("report");
+    let pdf = dir.path().join("report.pdf");
+    std::fs::write(&pdf, &r.pdf).expect("write");
+    let p = pdf.to_str().expect("utf8");
+    assert!(tool(dir.path(), &["qpdf", "--check", p]).contains("No syntax or stream encoding errors"));
+    let text = tool(dir.path(), &["pdftotext", "-layout", p, "-"]);
+    assert!(text.contains("Time-step check"), "no section");
+    assert!(text.contains(&format!("({} ms instead of {} ms)", c.time_step_ms, out.result.settings.time_step_ms)));
+    // Each vehicle's row: its changes of delta-V, vf, Ed, rest position and heading, as rounded.
+    // (The last "Time-step check": the first is in the contents.)
+    let at = text.rfind("Time-step check").expect("section");
+    for v in &c.vehicles {
+        let row = text[at..]
+            .lines()
+            .find(|l| l.split_whitespace().next() == Some(v.id.as_str()))
+            .unwrap_or_else(|| panic!("no row for {}:\n{text}", v.id));
+        let printed: Vec<f64> =
+            row.split_whitespace().skip(1).map(|x| x.parse().unwrap_or_else(|_| panic!("{x} in {row}"))).collect();
+        let want = [
+            (v.delta_v_change_kmh, 0.005),
+            (v.vf_change_kmh, 0.005),
+            (v.deformation_energy_change_j / 1000.0, 0.05),
+            (v.rest_shift_m.expect("at rest in both"), 0.005),
+            (v.rest_heading_change_deg.expect("at rest in both"), 0.05),
+        ];
+        assert_eq!(printed.len(), want.len(), "{row}");
+        for (p, (w, half)) in printed.iter().zip(want) {
+            assert!((p - w).abs() <= half + 1e-12, "{row}: {p} against {w}");
+        }
+    }
+}

@@ -62,6 +62,10 @@ enum Command {
         /// Include time histories and deformation frames in the result.
         #[arg(long)]
         history: bool,
+        /// Run the scenario again at half the time step and report how far delta-V and the rest
+        /// positions move (`solver.step_check`); warns when beyond 1 km/h, 0.5 m or 5 deg.
+        #[arg(long)]
+        check_step: bool,
         /// Print the result JSON on standard output instead of the summary.
         #[arg(long)]
         json: bool,
@@ -275,8 +279,8 @@ impl Failure {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let r = match cli.command {
-        Command::Simulate { scenario, out, history, json, library } => {
-            simulate(&scenario, out.as_deref(), history, json, &library)
+        Command::Simulate { scenario, out, history, check_step, json, library } => {
+            simulate(&scenario, out.as_deref(), RunChoices { history, check_step }, json, &library)
         }
         Command::Montecarlo { scenario, spec, n, seed, out, json, study } => {
             studies::montecarlo(&scenario, &spec, n, seed, out.as_deref(), json, &study)
@@ -445,11 +449,26 @@ pub(crate) fn emit<T: serde::Serialize>(
     Ok(())
 }
 
-fn simulate(path: &Path, out: Option<&Path>, history: bool, json: bool, library: &[PathBuf]) -> Result<(), Failure> {
+/// What `simulate` adds to the scenario's own choices.
+struct RunChoices {
+    history: bool,
+    check_step: bool,
+}
+
+fn simulate(
+    path: &Path,
+    out: Option<&Path>,
+    choices: RunChoices,
+    json: bool,
+    library: &[PathBuf],
+) -> Result<(), Failure> {
     let text = read(path)?;
     let scenario = recontour_engine::json::parse_scenario(&text).map_err(|e| input_errors(path, &e))?;
-    let scenario = vehicles::library(library)?.resolve(&scenario).map_err(|e| input_errors(path, &e))?;
-    let opts = recontour_engine::RunOptions { history };
+    let mut scenario = vehicles::library(library)?.resolve(&scenario).map_err(|e| input_errors(path, &e))?;
+    if choices.check_step {
+        scenario.solver.get_or_insert_with(Default::default).step_check = Some(true);
+    }
+    let opts = recontour_engine::RunOptions { history: choices.history };
     let result =
         recontour_engine::simulate(&scenario, &opts, &mut recontour_engine::NoObserver).map_err(|e| match e {
             recontour_engine::SimError::Input(errs) => input_errors(path, &errs),

@@ -86,6 +86,17 @@ pub fn render(s: &Scenario, r: &SimResult) -> String {
         "momentum residual {:.1e} (relative), angular momentum residual {:.1e}",
         b.momentum_residual_rel, b.angular_momentum_residual_rel
     );
+    if let Some(c) = &r.step_check {
+        let _ = writeln!(
+            o,
+            "time-step check at {} ms: delta-V within {:.2} km/h, rest positions within {:.2} m and {:.1} deg ({})",
+            c.time_step_ms,
+            c.max_delta_v_change_kmh,
+            c.max_rest_shift_m,
+            c.max_rest_heading_change_deg,
+            if c.within_limits { "converged" } else { "NOT converged, see the warning" }
+        );
+    }
     for w in &r.diagnostics.warnings {
         let _ = writeln!(o, "warning: {w}");
     }

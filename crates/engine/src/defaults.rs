@@ -31,3 +31,14 @@ pub const ROD_STIFFNESS_RATIO: f64 = 1e4;
 pub const POLE_NODES: usize = 32;
 /// Thickness of a wall's solid behind its face.
 pub const WALL_THICKNESS_M: f64 = 1.0;
+/// Step check (`solver.step_check`): the largest change at half the time step that still counts
+/// as converged. 1 km/h of delta-V is the convergence bar of the engine's own tests; 0.5 m and 5°
+/// of rest position and heading are about what the marks of a scene locate a vehicle's rest to.
+pub const STEP_CHECK_DELTA_V_KMH: f64 = 1.0;
+pub const STEP_CHECK_REST_M: f64 = 0.5;
+pub const STEP_CHECK_HEADING_DEG: f64 = 5.0;
+/// A contact episode longer than this in a run with tyres and without the step check gets a
+/// warning: the example's vehicles, which touch again and come to rest together, stay in
+/// contact 0.5 s and their rest positions agree within 0.1 m from 5 ms to 1 ms; in a case that
+/// slides along for 3 s they move by metres.
+pub const LONG_CONTACT_S: f64 = 1.0;

@@ -20,6 +20,7 @@
 //! | [`kinematics`] | rigid-body field, control points, circles of constant acceleration |
 //! | [`tyres`] | friction circle, cornering stiffness, braking, locked wheels |
 //! | [`sim`] | the time loop, run-out to rest, balances and the reported quantities |
+//! | [`stepcheck`] | the same run at half the time step, and how far its results move |
 //! | [`impulse`] | the impulse–momentum model (Kudlich–Slibar), forward and backward |
 //! | [`crush`] | CRASH3 crush energy and the delta-V it implies |
 //! | [`scenario`], [`result`] | the JSON contracts of `docs/formats.md` |
@@ -41,6 +42,7 @@ pub mod model;
 pub mod result;
 pub mod scenario;
 pub mod sim;
+pub mod stepcheck;
 pub mod tyres;
 
 pub use error::{InputError, SimError};

@@ -26,6 +26,54 @@ pub struct SimResult {
     pub diagnostics: Diagnostics,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub history: Option<History>,
+    /// Extension: the same scenario at half the time step, when `solver.step_check` asked for it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step_check: Option<StepCheck>,
+}
+
+/// Extension: how far the results move at half the time step ([`crate::stepcheck`]).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+pub struct StepCheck {
+    /// The check run's time step.
+    pub time_step_ms: f64,
+    pub vehicles: Vec<StepCheckVehicle>,
+    /// Largest absolute changes over the vehicles (rest: over those that stopped in both runs).
+    pub max_delta_v_change_kmh: f64,
+    pub max_rest_shift_m: f64,
+    pub max_rest_heading_change_deg: f64,
+    pub limits: StepCheckLimits,
+    /// Every change within its limit, and every vehicle at rest in both runs or in neither.
+    pub within_limits: bool,
+}
+
+/// One vehicle at half the time step, and its changes (check run minus this run).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+pub struct StepCheckVehicle {
+    pub id: String,
+    pub delta_v_kmh: f64,
+    pub delta_v_change_kmh: f64,
+    pub vf_change_kmh: f64,
+    pub deformation_energy_change_j: f64,
+    pub max_crush_change_m: f64,
+    /// Rest at half the time step.
+    pub rest: Option<Rest>,
+    /// Distance between the two rest positions, and the change of rest heading (wrapped to
+    /// (-180, 180]); `null` unless the vehicle came to rest in both runs.
+    pub rest_shift_m: Option<f64>,
+    pub rest_heading_change_deg: Option<f64>,
+    /// Whether the vehicle came to rest in both runs or in neither.
+    pub rest_state_agrees: bool,
+}
+
+/// The largest changes that still count as converged (see `crate::defaults`).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[cfg_attr(feature = "ts", derive(ts_rs::TS))]
+pub struct StepCheckLimits {
+    pub delta_v_kmh: f64,
+    pub rest_m: f64,
+    pub rest_heading_deg: f64,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -61,6 +109,10 @@ pub struct Settings {
     pub impact_centre: String,
     pub impact_plane: String,
     pub integrator: String,
+    /// Whether the run was checked at half its time step (`solver.step_check`; absent, false, in
+    /// results written before it existed).
+    #[serde(default)]
+    pub step_check: bool,
     /// Per vehicle: the mass and yaw inertia used, and whether the inertia was estimated.
     pub vehicles: Vec<VehicleSettings>,
 }

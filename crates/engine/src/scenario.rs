@@ -60,6 +60,10 @@ pub struct Solver {
     /// Extension: tolerance on closing each intrusion (the paper's ε_δ).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub closure_tolerance_m: Option<f64>,
+    /// Extension: run the scenario again at half the time step and report how far the results
+    /// move (`step_check` in the result; see `crate::stepcheck`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step_check: Option<bool>,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]

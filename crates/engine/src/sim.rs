@@ -57,6 +57,8 @@ pub struct Progress {
     pub t_s: f64,
     pub max_time_s: f64,
     pub in_contact: bool,
+    /// Whether this is the re-run at half the time step (`solver.step_check`).
+    pub step_check: bool,
 }
 
 /// Follows a run; returning `false` cancels it.
@@ -262,8 +264,30 @@ struct Setup {
 }
 
 /// Simulates a scenario whose vehicles are all given inline (`vehicle`); library references must
-/// be resolved by the caller (the `recontour-vehicles` crate does it).
+/// be resolved by the caller (the `recontour-vehicles` crate does it). With `solver.step_check`
+/// the scenario is run a second time at half the time step (reported with
+/// [`Progress::step_check`]) and the result says how far its numbers moved ([`crate::stepcheck`]).
 pub fn simulate(s: &Scenario, opts: &RunOptions, obs: &mut dyn Observer) -> Result<SimResult, SimError> {
+    let mut r = simulate_once(s, opts, obs)?;
+    let check = s.solver.as_ref().and_then(|x| x.step_check).unwrap_or(false);
+    r.settings.step_check = check;
+    if check {
+        let mut fine = s.clone();
+        let sol = fine.solver.get_or_insert_with(Default::default);
+        sol.time_step_ms = Some(r.settings.time_step_ms / 2.0);
+        sol.step_check = None;
+        let mut inner = |p: &Progress| obs.progress(&Progress { step_check: true, ..*p });
+        let f = simulate_once(&fine, &RunOptions { history: false }, &mut inner)?;
+        let c = crate::stepcheck::compare(&r, &f);
+        r.diagnostics.warnings.extend(crate::stepcheck::warning(&c, r.settings.time_step_ms));
+        r.step_check = Some(c);
+    } else {
+        r.diagnostics.warnings.extend(crate::stepcheck::long_contact_warning(&r.impacts, r.settings.road_friction));
+    }
+    Ok(r)
+}
+
+fn simulate_once(s: &Scenario, opts: &RunOptions, obs: &mut dyn Observer) -> Result<SimResult, SimError> {
     validate(s)?;
     let sol = s.solver.clone().unwrap_or_default();
     let setup = Setup {
@@ -1334,7 +1358,8 @@ fn run(
                 });
             }
         }
-        if !obs.progress(&Progress { step: steps, t_s: t, max_time_s: setup.max_time, in_contact: any }) {
+        let p = Progress { step: steps, t_s: t, max_time_s: setup.max_time, in_contact: any, step_check: false };
+        if !obs.progress(&p) {
             return Err(SimError::Cancelled { t_s: t });
         }
         let settled = open_impact.is_none() && !st.vr.iter().any(|v| v.loaded);
@@ -1432,6 +1457,7 @@ fn run(
         integrator: format!(
             "velocity Verlet (half kick, move, forces, half kick); the step in which a contact turns round ends at zero closing speed, separating contacts take {UNLOADING_STEPS} steps per unloading quarter period"
         ),
+        step_check: false,
         vehicles: models
             .iter()
             .zip(defs)
@@ -1467,6 +1493,7 @@ fn run(
         impacts,
         diagnostics: diag,
         history: hist,
+        step_check: None,
     })
 }
 

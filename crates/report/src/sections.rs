@@ -236,6 +236,44 @@ pub fn content(l: &mut Layout, input: &ReportInput, images: &[XObjectId]) {
             vec!["Angular momentum residual, relative".into(), format!("{:.1e}", b.angular_momentum_residual_rel)],
         ],
     );
+    if let Some(c) = &r.step_check {
+        l.heading(2, "Time-step check");
+        l.para(&format!(
+            "The scenario was run a second time at half the time step ({} ms instead of {} ms). The results {} \
+             (limits: {} km/h of delta-V, {} m and {}° of rest position). Changes are the half-step run minus this run.",
+            c.time_step_ms,
+            r.settings.time_step_ms,
+            if c.within_limits { "agree within the limits" } else { "move beyond the limits" },
+            c.limits.delta_v_kmh,
+            c.limits.rest_m,
+            c.limits.rest_heading_deg
+        ));
+        let rows: Vec<Vec<String>> = c
+            .vehicles
+            .iter()
+            .map(|v| {
+                vec![
+                    v.id.clone(),
+                    f(v.delta_v_change_kmh, 2),
+                    f(v.vf_change_kmh, 2),
+                    f(v.deformation_energy_change_j / 1000.0, 1),
+                    if v.rest_state_agrees { opt(v.rest_shift_m, 2) } else { "at rest in one run only".into() },
+                    opt(v.rest_heading_change_deg, 1),
+                ]
+            })
+            .collect();
+        l.table(
+            &[
+                col("Vehicle", 1.0, Align::Left),
+                col("Delta-V (km/h)", 1.0, Align::Right),
+                col("vf (km/h)", 1.0, Align::Right),
+                col("Ed (kJ)", 1.0, Align::Right),
+                col("Rest moves (m)", 1.2, Align::Right),
+                col("Rest heading (deg)", 1.2, Align::Right),
+            ],
+            &rows,
+        );
+    }
     if !r.diagnostics.warnings.is_empty() {
         l.heading(2, "Warnings of the engine");
         for w in &r.diagnostics.warnings {
@@ -307,6 +345,21 @@ fn summary(l: &mut Layout, input: &ReportInput) {
         b.momentum_residual_rel,
         b.energy_residual_rel * 100.0
     ));
+    if let Some(c) = &r.step_check {
+        l.para(&format!(
+            "Run again at half the time step ({} ms), delta-V changes by at most {} km/h and the rest positions by at most \
+             {} m and {}°: {} (see \"Time-step check\" under Results).",
+            c.time_step_ms,
+            f(c.max_delta_v_change_kmh, 2),
+            f(c.max_rest_shift_m, 2),
+            f(c.max_rest_heading_change_deg, 1),
+            if c.within_limits {
+                "within the limits of the check"
+            } else {
+                "beyond the limits of the check, so the results carry that much numerical uncertainty"
+            }
+        ));
+    }
 }
 
 fn facts(l: &mut Layout, input: &ReportInput) {

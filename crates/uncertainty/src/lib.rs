@@ -133,12 +133,26 @@ impl Template {
     }
 }
 
-/// Runs one scenario without history, stopping when the monitor cancels.
+/// Runs one scenario without history, stopping when the monitor cancels. A study's runs skip the
+/// scenario's `solver.step_check`: it would double every run to check what the study's spread
+/// already shows, and a single checked run of the scenario says how much of that spread the
+/// time step makes.
 pub(crate) fn simulate(
     s: &Scenario,
     monitor: &dyn Monitor,
 ) -> std::result::Result<recontour_engine::SimResult, RunFailure> {
     let mut obs = |_: &recontour_engine::Progress| !monitor.cancelled();
+    let unchecked;
+    let s = if s.solver.as_ref().is_some_and(|x| x.step_check.is_some()) {
+        let mut c = s.clone();
+        if let Some(x) = c.solver.as_mut() {
+            x.step_check = None;
+        }
+        unchecked = c;
+        &unchecked
+    } else {
+        s
+    };
     recontour_engine::simulate(s, &recontour_engine::RunOptions { history: false }, &mut obs).map_err(|e| match e {
         recontour_engine::SimError::Cancelled { .. } => RunFailure::Cancelled,
         recontour_engine::SimError::Input(errs) => {

@@ -3,4 +3,8 @@
 /**
  * Where a run is, reported after every step.
  */
-export type Progress = { step: number, t_s: number, max_time_s: number, in_contact: boolean, };
+export type Progress = { step: number, t_s: number, max_time_s: number, in_contact: boolean, 
+/**
+ * Whether this is the re-run at half the time step (`solver.step_check`).
+ */
+step_check: boolean, };

@@ -6,6 +6,11 @@ import type { VehicleSettings } from "./VehicleSettings";
  */
 export type Settings = { time_step_ms: number, max_time_s: number, nodes_per_vehicle: number, road_friction: number, vehicle_friction: number, gravity_mps2: number, corner_angle_deg: number, rod_tolerance_m: number, closure_tolerance_m: number, default_restitution: number, default_tangential_ratio: number, threshold_ramp_m: number, min_restitution: number, friction_regularisation_mps: number, cornering_coefficient_per_rad: number, rolling_resistance: number, tyre_slip_regularisation_mps: number, rest_speed_mps: number, rest_yaw_rate_degs: number, impact_centre: string, impact_plane: string, integrator: string, 
 /**
+ * Whether the run was checked at half its time step (`solver.step_check`; absent, false, in
+ * results written before it existed).
+ */
+step_check: boolean, 
+/**
  * Per vehicle: the mass and yaw inertia used, and whether the inertia was estimated.
  */
 vehicles: Array<VehicleSettings>, };

@@ -5,6 +5,7 @@ import type { EngineInfo } from "./EngineInfo";
 import type { History } from "./History";
 import type { ImpactSummary } from "./ImpactSummary";
 import type { Settings } from "./Settings";
+import type { StepCheck } from "./StepCheck";
 import type { VehicleResult } from "./VehicleResult";
 
 export type SimResult = { format: string, engine: EngineInfo, scenario_sha256: string, settings: Settings, 
@@ -20,4 +21,8 @@ impacts: Array<ImpactSummary>,
 /**
  * Extension: how the numerics went.
  */
-diagnostics: Diagnostics, history?: History | null, };
+diagnostics: Diagnostics, history?: History | null, 
+/**
+ * Extension: the same scenario at half the time step, when `solver.step_check` asked for it.
+ */
+step_check?: StepCheck | null, };

@@ -15,4 +15,9 @@ rod_tolerance_m?: number | null,
 /**
  * Extension: tolerance on closing each intrusion (the paper's ε_δ).
  */
-closure_tolerance_m?: number | null, };
+closure_tolerance_m?: number | null, 
+/**
+ * Extension: run the scenario again at half the time step and report how far the results
+ * move (`step_check` in the result; see `crate::stepcheck`).
+ */
+step_check?: boolean | null, };

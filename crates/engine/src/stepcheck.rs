@@ -1,0 +1,122 @@
+//! The time-step check (`solver.step_check`): the same scenario run again at half the time step,
+//! and how far its results lie from the run's own.
+//!
+//! Delta-V converges quickly in the time step, rest positions do not always: where two vehicles
+//! stay in contact after the impact and slide along each other to rest, the contact and tyre
+//! forces of those hundreds of steps are integrated to first order only, and the rest positions
+//! move by metres between 5 ms and 1 ms (the oblique example at 55 / 40 km/h and road friction
+//! 0.7: 1.2 m from 5 ms to 2.5 ms). A numerical check the expert can quote is worth the extra
+//! run: it costs about twice the run itself, so it is asked for, not always done. Without it, a
+//! run with such a long contact says so in a warning.
+
+use crate::defaults;
+use crate::result::{ImpactSummary, Rest, SimResult, StepCheck, StepCheckLimits, StepCheckVehicle};
+
+/// Compares a run (`base`) with the same scenario at half its time step (`fine`).
+pub fn compare(base: &SimResult, fine: &SimResult) -> StepCheck {
+    let limits = StepCheckLimits {
+        delta_v_kmh: defaults::STEP_CHECK_DELTA_V_KMH,
+        rest_m: defaults::STEP_CHECK_REST_M,
+        rest_heading_deg: defaults::STEP_CHECK_HEADING_DEG,
+    };
+    let vehicles: Vec<StepCheckVehicle> = base
+        .vehicles
+        .iter()
+        .zip(&fine.vehicles)
+        .map(|(b, f)| {
+            let (shift, heading) = match (&b.rest, &f.rest) {
+                (Some(rb), Some(rf)) => (Some(distance(rb, rf)), Some(wrap_deg(rf.heading_deg - rb.heading_deg))),
+                _ => (None, None),
+            };
+            StepCheckVehicle {
+                id: b.id.clone(),
+                delta_v_kmh: f.delta_v_kmh,
+                delta_v_change_kmh: f.delta_v_kmh - b.delta_v_kmh,
+                vf_change_kmh: f.vf_kmh - b.vf_kmh,
+                deformation_energy_change_j: f.deformation_energy_j - b.deformation_energy_j,
+                max_crush_change_m: f.max_crush_m - b.max_crush_m,
+                rest: f.rest.clone(),
+                rest_shift_m: shift,
+                rest_heading_change_deg: heading,
+                rest_state_agrees: b.rest.is_some() == f.rest.is_some(),
+            }
+        })
+        .collect();
+    let max_abs =
+        |x: &dyn Fn(&StepCheckVehicle) -> Option<f64>| vehicles.iter().filter_map(x).map(f64::abs).fold(0.0, f64::max);
+    let max_delta_v_change_kmh = max_abs(&|v| Some(v.delta_v_change_kmh));
+    let max_rest_shift_m = max_abs(&|v| v.rest_shift_m);
+    let max_rest_heading_change_deg = max_abs(&|v| v.rest_heading_change_deg);
+    let within_limits = max_delta_v_change_kmh <= limits.delta_v_kmh
+        && max_rest_shift_m <= limits.rest_m
+        && max_rest_heading_change_deg <= limits.rest_heading_deg
+        && vehicles.iter().all(|v| v.rest_state_agrees);
+    StepCheck {
+        time_step_ms: fine.settings.time_step_ms,
+        vehicles,
+        max_delta_v_change_kmh,
+        max_rest_shift_m,
+        max_rest_heading_change_deg,
+        limits,
+        within_limits,
+    }
+}
+
+/// The warning of a check whose results moved beyond its limits, naming what moved.
+pub fn warning(c: &StepCheck, base_step_ms: f64) -> Option<String> {
+    if c.within_limits {
+        return None;
+    }
+    let mut moved = Vec::new();
+    for v in &c.vehicles {
+        if v.delta_v_change_kmh.abs() > c.limits.delta_v_kmh {
+            moved.push(format!("{}'s delta-V by {:.1} km/h", v.id, v.delta_v_change_kmh.abs()));
+        }
+        if v.rest_shift_m.is_some_and(|d| d > c.limits.rest_m) {
+            moved.push(format!("{}'s rest position by {:.2} m", v.id, v.rest_shift_m.unwrap_or(0.0)));
+        }
+        if v.rest_heading_change_deg.is_some_and(|d| d.abs() > c.limits.rest_heading_deg) {
+            moved.push(format!("{}'s rest heading by {:.1} deg", v.id, v.rest_heading_change_deg.unwrap_or(0.0).abs()));
+        }
+        if !v.rest_state_agrees {
+            moved.push(format!("{} comes to rest in one run only", v.id));
+        }
+    }
+    Some(format!(
+        "time-step check: at {} ms instead of {} ms, {} (limits {} km/h, {} m, {} deg): the integration alone makes these results uncertain by about as much; quote them with that margin, or compare runs at smaller time steps",
+        c.time_step_ms,
+        base_step_ms,
+        moved.join(", "),
+        c.limits.delta_v_kmh,
+        c.limits.rest_m,
+        c.limits.rest_heading_deg
+    ))
+}
+
+/// A warning for a run with tyres whose bodies stayed in contact longer than
+/// [`defaults::LONG_CONTACT_S`] in one episode, when no step check was run.
+pub fn long_contact_warning(impacts: &[ImpactSummary], road_friction: f64) -> Option<String> {
+    if road_friction <= 0.0 {
+        return None;
+    }
+    let longest = impacts.iter().max_by(|a, b| (a.end_s - a.start_s).total_cmp(&(b.end_s - b.start_s)))?;
+    let length = longest.end_s - longest.start_s;
+    (length > defaults::LONG_CONTACT_S).then(|| {
+        format!(
+            "{} stayed in contact for {:.1} s (from t = {:.2} s): rest positions after a long contact depend on the time step; set solver.step_check (recontour simulate --check-step) to see by how much",
+            longest.bodies.join(" and "),
+            length,
+            longest.start_s
+        )
+    })
+}
+
+fn distance(a: &Rest, b: &Rest) -> f64 {
+    (a.x_m - b.x_m).hypot(a.y_m - b.y_m)
+}
+
+/// Wrapped to (-180, 180].
+fn wrap_deg(a: f64) -> f64 {
+    let w = a.rem_euclid(360.0);
+    if w > 180.0 { w - 360.0 } else { w }
+}
