@@ -115,3 +115,40 @@ fn the_check_run_reports_progress_as_such_and_can_be_cancelled() {
     let r = simulate(&off, &RunOptions::default(), &mut NoObserver).expect("runs");
     assert!(r.step_check.is_none() && !r.settings.step_check);
 }
+
+/// An offset frontal impact of two library cars: the rebound after the maximum crush is fast
+/// (unloading lines are 1/e² times stiffer than loading ones), and resolved at 5 ms only because
+/// the step control sub-steps it once the contact turns round. It used not to when the step's
+/// first half kick alone turned the contact round: the Golf then left the impact at 11.7 km/h
+/// and 19.5 deg/s instead of 7.8 km/h and 67 deg/s.
+#[test]
+fn the_rebound_of_an_offset_frontal_impact_converges_in_the_time_step() {
+    let text = r#"{ "format": "recontour-scenario/1", "name": "offset frontal", "environment": { "road_friction": 0.7 },
+        "vehicles": [
+          { "id": "golf", "library": "vw-golf-2012", "position": { "x_m": 0, "y_m": 0, "heading_deg": 0 }, "velocity": { "speed_kmh": 50 } },
+          { "id": "passat", "library": "vw-passat-2015", "position": { "x_m": 5.2, "y_m": 0.8, "heading_deg": 180 }, "velocity": { "speed_kmh": 40 } } ] }"#;
+    let s = recontour_engine::json::parse_scenario(text).expect("valid");
+    let s = recontour_vehicles::Library::shipped().expect("library").resolve(&s).expect("library vehicles");
+    let at = |dt: f64| {
+        let mut x = s.clone();
+        x.solver.get_or_insert_with(Default::default).time_step_ms = Some(dt);
+        run(&x)
+    };
+    let (coarse, fine) = (at(5.0), at(0.25));
+    assert!(coarse.diagnostics.unloading_substeps > 0, "the rebound was not sub-stepped");
+    for (c, f) in coarse.vehicles.iter().zip(&fine.vehicles) {
+        println!(
+            "{}: vf {:.2} / {:.2} km/h, yaw rate after {:.1} / {:.1} deg/s at 5 / 0.25 ms",
+            c.id, c.vf_kmh, f.vf_kmh, c.yaw_rate_after_degs, f.yaw_rate_after_degs
+        );
+        assert!((c.vf_kmh - f.vf_kmh).abs() < 0.5, "{}: vf {} against {}", c.id, c.vf_kmh, f.vf_kmh);
+        assert!(
+            (c.yaw_rate_after_degs - f.yaw_rate_after_degs).abs() < 0.15 * f.yaw_rate_after_degs.abs(),
+            "{}: yaw rate after {} against {}",
+            c.id,
+            c.yaw_rate_after_degs,
+            f.yaw_rate_after_degs
+        );
+        assert!((c.delta_v_kmh - f.delta_v_kmh).abs() < 1.0);
+    }
+}

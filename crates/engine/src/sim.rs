@@ -422,7 +422,8 @@ struct StepReport {
     omega_start: Vec<f64>,
     /// A contact's closing speed changed sign within the step: fraction of the step where it did.
     turning: Option<f64>,
-    /// Largest step the separating contacts allow, if any contact separates.
+    /// Step that resolves the unloading of the contacts that carry force (a tenth of their
+    /// unloading quarter period), if any do; the step control takes it after a contact turned round.
     unloading_dt: Option<f64>,
     relaxed: bool,
     links: usize,
@@ -887,23 +888,24 @@ impl Run<'_> {
                 v.vel += rep.force_on[i] * (0.5 * dt / models[i].mass_kg);
                 v.omega += rep.moment_on[i] * (0.5 * dt / models[i].inertia_kgm2);
             }
-            let mut separating = false;
             for (ci, c) in contacts.iter().enumerate() {
                 let vel = |b: usize| -> V2 {
                     if b < nv { st.vr[b].vel + perp(c.centre - st.vr[b].pos) * st.vr[b].omega } else { V2::zeros() }
                 };
                 let wn_after = (vel(c.a) - vel(c.b)).dot(&c.normal);
-                if wn_before[ci] > 0.0 && wn_after < 0.0 && wn_before[ci] - wn_after > TURNING_MIN_SPEED_MPS {
-                    let tau = wn_before[ci] / (wn_before[ci] - wn_after);
+                // The closing speed before the step's first half kick: that kick, with the
+                // last step's force, can by itself turn a contact round, which the speed after
+                // it would miss (and the unloading would go without its sub-steps).
+                let vel0 = |b: usize| -> V2 {
+                    if b < nv { vel_start[b] + perp(c.centre - st.vr[b].pos) * omega_start[b] } else { V2::zeros() }
+                };
+                let wn_start = (vel0(c.a) - vel0(c.b)).dot(&c.normal).max(wn_before[ci]);
+                if wn_start > 0.0 && wn_after < 0.0 && wn_start - wn_after > TURNING_MIN_SPEED_MPS {
+                    let tau = wn_start / (wn_start - wn_after);
                     rep.turning = Some(rep.turning.map_or(tau, |x: f64| x.min(tau)));
                 }
-                if wn_after <= 0.0 {
-                    separating = true;
-                }
             }
-            if separating {
-                rep.unloading_dt = unload_dt;
-            }
+            rep.unloading_dt = unload_dt;
         }
         // Vehicles that relaxed without new contact: the relaxed shape is their state now.
         for (i, v) in st.vr.iter_mut().enumerate() {

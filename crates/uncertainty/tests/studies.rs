@@ -265,9 +265,12 @@ fn fitting_its_own_rest_positions_recovers_the_speeds() {
         // Default inputs: road friction, vehicle friction (given in the example), two masses.
         let labels: Vec<&str> = f.sensitivity.to_inputs.iter().map(|i| i.label.as_str()).collect();
         assert_eq!(labels, ["road friction", "vehicle-to-vehicle friction", "mass of A", "mass of B"]);
-        // Higher road friction: the same rest positions need higher speeds.
+        // Higher road friction: the same rest positions need more kinetic energy before the impact
+        // (how it shares between the two speeds depends on the impact; B's may even drop).
         let mu = &f.sensitivity.to_inputs[0];
-        assert!(mu.change[0] > 0.0 && mu.change[1] > 0.0, "{mu:?}");
+        let (ma, mb) = (truth.settings.vehicles[0].mass_kg, truth.settings.vehicles[1].mass_kg);
+        let more_energy = ma * 50.0 * mu.change[0] + mb * 40.0 * mu.change[1];
+        assert!(more_energy > 0.0, "{mu:?}");
         // The fitted scenario's run is the one reported, and stops where measured.
         for (v, t) in f.result.vehicles.iter().zip(&truth.vehicles) {
             let (r, tr) = (v.rest.as_ref().expect("rest"), t.rest.as_ref().expect("rest"));
