@@ -14,8 +14,7 @@ const TITLE: &str = "Škoda Octavia vs Müller's Golf, Łódź – Øresund";
 /// The demo case with names from four alphabets, a photo of the A4 with its overlay saved (and
 /// the crush typed in), and `extra` more photos.
 async fn case(dir: &Path, extra: usize) -> Store {
-    let (store, _) = Store::open(&dir.join("cases.sqlite"), "Dr. Jörg Müller").await.expect("open");
-    demo::seed_demo_case(&store).await.expect("seed");
+    let store = demo_store(dir, "Dr. Jörg Müller").await;
     let mut f: CaseFields = store.case(demo::DEMO_CASE).await.expect("case").fields;
     f.title = TITLE.into();
     f.expert = Some("Dr. Jörg Müller".into());
@@ -41,6 +40,13 @@ async fn case(dir: &Path, extra: usize) -> Store {
         let png = recontour_photo::png::encode(&synthetic::wreck_photo(&c, &cam, 2400, 1600), &[]);
         add_photo(&store, demo::DEMO_CASE, &png, &format!("scene-{k}.png"), "scene", None, &[]).await.expect("photo");
     }
+    store
+}
+
+/// A new store in `dir` with the demo case seeded, opened as `user`.
+async fn demo_store(dir: &Path, user: &str) -> Store {
+    let (store, _) = Store::open(&dir.join("cases.sqlite"), user).await.expect("open");
+    demo::seed_demo_case(&store).await.expect("seed");
     store
 }
 
@@ -260,8 +266,7 @@ async fn a_report_prints_the_studies_of_its_scenario() {
     use recontour_app::studies;
     use recontour_uncertainty::Unmonitored;
     let dir = tempfile::tempdir().expect("tmp");
-    let (store, _) = Store::open(&dir.path().join("cases.sqlite"), "expert").await.expect("open");
-    demo::seed_demo_case(&store).await.expect("seed");
+    let store = demo_store(dir.path(), "expert").await;
     let d = store.case_detail(demo::DEMO_CASE).await.expect("case");
     let run = d.runs[0].clone();
     let view = recontour_app::run_view(&store, &run.uuid).await.expect("run");
@@ -327,8 +332,7 @@ async fn a_report_prints_the_studies_of_its_scenario() {
 #[tokio::test]
 async fn a_run_checked_at_half_the_time_step_reports_the_check() {
     let dir = tempfile::tempdir().expect("tmp");
-    let (store, _) = Store::open(&dir.path().join("cases.sqlite"), "Dr. Jörg Müller").await.expect("open");
-    demo::seed_demo_case(&store).await.expect("seed");
+    let store = demo_store(dir.path(), "Dr. Jörg Müller").await;
     let d = store.case_detail(demo::DEMO_CASE).await.expect("case");
     let first = &d.runs[0];
     let (_, text) = store

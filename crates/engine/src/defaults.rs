@@ -39,6 +39,6 @@ pub const STEP_CHECK_REST_M: f64 = 0.5;
 pub const STEP_CHECK_HEADING_DEG: f64 = 5.0;
 /// A contact episode longer than this in a run with tyres and without the step check gets a
 /// warning: the example's vehicles, which touch again and come to rest together, stay in
-/// contact 0.5 s and their rest positions agree within 0.1 m from 5 ms to 1 ms; in a case that
-/// slides along for 3 s they move by metres.
+/// contact about 0.6 s and their rest positions agree within 0.1 m from 5 ms to 1 ms; in a case
+/// that slides along for 3 s they move by metres.
 pub const LONG_CONTACT_S: f64 = 1.0;

@@ -44,43 +44,45 @@ pub fn compare(base: &SimResult, fine: &SimResult) -> StepCheck {
         .collect();
     let max_abs =
         |x: &dyn Fn(&StepCheckVehicle) -> Option<f64>| vehicles.iter().filter_map(x).map(f64::abs).fold(0.0, f64::max);
-    let max_delta_v_change_kmh = max_abs(&|v| Some(v.delta_v_change_kmh));
-    let max_rest_shift_m = max_abs(&|v| v.rest_shift_m);
-    let max_rest_heading_change_deg = max_abs(&|v| v.rest_heading_change_deg);
-    let within_limits = max_delta_v_change_kmh <= limits.delta_v_kmh
-        && max_rest_shift_m <= limits.rest_m
-        && max_rest_heading_change_deg <= limits.rest_heading_deg
-        && vehicles.iter().all(|v| v.rest_state_agrees);
-    StepCheck {
+    let mut c = StepCheck {
         time_step_ms: fine.settings.time_step_ms,
+        max_delta_v_change_kmh: max_abs(&|v| Some(v.delta_v_change_kmh)),
+        max_rest_shift_m: max_abs(&|v| v.rest_shift_m),
+        max_rest_heading_change_deg: max_abs(&|v| v.rest_heading_change_deg),
         vehicles,
-        max_delta_v_change_kmh,
-        max_rest_shift_m,
-        max_rest_heading_change_deg,
         limits,
-        within_limits,
-    }
+        within_limits: false,
+    };
+    c.within_limits = beyond_limits(&c).is_empty();
+    c
 }
 
-/// The warning of a check whose results moved beyond its limits, naming what moved.
-pub fn warning(c: &StepCheck, base_step_ms: f64) -> Option<String> {
-    if c.within_limits {
-        return None;
-    }
+/// What moved beyond its limit, vehicle by vehicle, in words: the one place the limits are
+/// applied (the verdict is that nothing did, the warning lists what did).
+fn beyond_limits(c: &StepCheck) -> Vec<String> {
     let mut moved = Vec::new();
     for v in &c.vehicles {
         if v.delta_v_change_kmh.abs() > c.limits.delta_v_kmh {
             moved.push(format!("{}'s delta-V by {:.1} km/h", v.id, v.delta_v_change_kmh.abs()));
         }
-        if v.rest_shift_m.is_some_and(|d| d > c.limits.rest_m) {
-            moved.push(format!("{}'s rest position by {:.2} m", v.id, v.rest_shift_m.unwrap_or(0.0)));
+        if let Some(d) = v.rest_shift_m.filter(|d| *d > c.limits.rest_m) {
+            moved.push(format!("{}'s rest position by {d:.2} m", v.id));
         }
-        if v.rest_heading_change_deg.is_some_and(|d| d.abs() > c.limits.rest_heading_deg) {
-            moved.push(format!("{}'s rest heading by {:.1} deg", v.id, v.rest_heading_change_deg.unwrap_or(0.0).abs()));
+        if let Some(d) = v.rest_heading_change_deg.filter(|d| d.abs() > c.limits.rest_heading_deg) {
+            moved.push(format!("{}'s rest heading by {:.1} deg", v.id, d.abs()));
         }
         if !v.rest_state_agrees {
             moved.push(format!("{} comes to rest in one run only", v.id));
         }
+    }
+    moved
+}
+
+/// The warning of a check whose results moved beyond its limits, naming what moved.
+pub fn warning(c: &StepCheck, base_step_ms: f64) -> Option<String> {
+    let moved = beyond_limits(c);
+    if moved.is_empty() {
+        return None;
     }
     Some(format!(
         "time-step check: at {} ms instead of {} ms, {} (limits {} km/h, {} m, {} deg): the integration alone makes these results uncertain by about as much; quote them with that margin, or compare runs at smaller time steps",
