@@ -3,28 +3,8 @@
 
 mod common;
 
-use common::*;
+use common::pair::{Params, build};
 use proptest::prelude::*;
-use recontour_engine::scenario::Scenario;
-
-#[derive(Debug, Clone)]
-struct Params {
-    m: [f64; 2],
-    len: [f64; 2],
-    wid: [f64; 2],
-    a: [f64; 2],
-    b: [f64; 2],
-    e: [f64; 2],
-    t: [f64; 2],
-    speed: [f64; 2],
-    bearing_deg: f64,
-    aim_deg: f64,
-    heading_b_deg: f64,
-    mu: f64,
-    nodes: usize,
-    dt_ms: f64,
-    generated: bool,
-}
 
 fn params() -> impl Strategy<Value = Params> {
     (
@@ -59,27 +39,6 @@ fn params() -> impl Strategy<Value = Params> {
             dt_ms: o.2,
             generated: o.3,
         })
-}
-
-fn build(p: &Params) -> Scenario {
-    let mut defs: Vec<_> =
-        (0..2).map(|i| box_body(["a", "b"][i], p.m[i], p.len[i], p.wid[i], p.a[i], p.b[i], p.e[i], p.t[i])).collect();
-    if p.generated {
-        for d in &mut defs {
-            d.contour_m = None;
-        }
-    }
-    // A at the origin heading east; B on a circle clear of A, driving roughly at A.
-    let r = 0.5 * (p.len[0].hypot(p.wid[0]) + p.len[1].hypot(p.wid[1])) + 0.05;
-    let bearing = p.bearing_deg.to_radians();
-    let (xb, yb) = (r * bearing.cos(), r * bearing.sin());
-    let towards_a = (-yb).atan2(-xb).to_degrees() + p.aim_deg;
-    let mut b = placed("B", defs[1].clone(), xb, yb, p.heading_b_deg, p.speed[1]);
-    b.velocity.direction_deg = Some(towards_a);
-    let mut s =
-        scenario("random", vec![placed("A", defs[0].clone(), 0.0, 0.0, 0.0, p.speed[0]), b], p.dt_ms, p.nodes, p.mu);
-    s.solver.as_mut().expect("solver").max_time_s = Some(1.5);
-    s
 }
 
 fn finite(x: f64, what: &str) -> Result<(), TestCaseError> {
@@ -131,6 +90,11 @@ proptest! {
             prop_assert!(r.balances.energy_residual_rel.abs() < 0.15,
                 "energy residual {} (KE0 {}, Ed {}, friction {})", r.balances.energy_residual_rel,
                 r.balances.kinetic_initial_j, r.balances.deformation_j, r.balances.friction_j);
+            // The expert must be told when the balance does not close.
+            if r.balances.energy_residual_rel.abs() > 0.05 {
+                prop_assert!(r.diagnostics.warnings.iter().any(|w| w.contains("energy balance does not close")),
+                    "no warning for an energy residual of {}", r.balances.energy_residual_rel);
+            }
         }
     }
 }

@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod cli;
+pub mod pair;
 
 use std::collections::BTreeMap;
 

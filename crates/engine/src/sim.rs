@@ -348,6 +348,11 @@ fn simulate_once(s: &Scenario, opts: &RunOptions, obs: &mut dyn Observer) -> Res
     run(s, &setup, &models, &defs, &obstacles, sha, opts, obs)
 }
 
+/// Energy residual (relative to the initial kinetic energy) beyond which a run warns: the
+/// validated crashes stay below 2 %, glancing high-friction contacts reach about 10 %, corners
+/// interlocked with high friction more (tests/interlocked.rs).
+const ENERGY_WARNING_REL: f64 = 0.05;
+
 /// A vehicle is at rest below this speed and yaw rate (out of contact, with tyres).
 pub const REST_SPEED_MPS: f64 = 0.05;
 pub const REST_YAW_DEGS: f64 = 0.5;
@@ -1421,6 +1426,13 @@ fn run(
         }
     }
     let residual = ke0 - ke1 - ed_total - st.friction_work - tyre_work;
+    if ke0 > 0.0 && (residual / ke0).abs() > ENERGY_WARNING_REL {
+        diag.warnings.push(format!(
+            "the energy balance does not close: {:+.1} % of the initial kinetic energy is unaccounted for \
+             (typically high friction between interlocked contours); treat delta-V and Ed with care",
+            100.0 * residual / ke0
+        ));
+    }
     let balances = Balances {
         momentum_residual_rel: mom_res,
         energy_residual_rel: if ke0 > 0.0 { residual / ke0 } else { 0.0 },
