@@ -53,3 +53,23 @@ fn a_clean_crash_does_not_warn_about_its_energy_balance() {
     assert!(r.balances.energy_residual_rel.abs() < 0.02);
     assert!(!has(&r, "energy balance"), "{:?}", r.diagnostics.warnings);
 }
+
+/// The shrunk form of the same crash that the random-scenario test found: shorter cars, B's
+/// restitution 0 and A's Campbell A 0, at 1 ms. One of B's nodes ends up in a pocket of A's
+/// outline; along the impact-plane normal the face it would be linked to lies 3 m away across
+/// A. Linked there, the force solve drove the contours through each other: 5.2 m of crush in a
+/// 3.5 m car and an energy residual of -18,700 %. Linked to the face it sits behind, the crash
+/// stays a crash.
+#[test]
+fn a_node_hooked_into_a_pocket_does_not_drive_the_cars_through_each_other() {
+    let mut p = interlocked(0.7443325240034934);
+    (p.len, p.wid[1], p.a[0], p.e[1], p.t[0]) = ([3.5, 3.5], 1.55, 0.0, 0.0, 0.2);
+    (p.aim_deg, p.nodes, p.dt_ms) = (0.0, 46, 1.0);
+    let r = run(&build(&p));
+    for v in &r.vehicles {
+        assert!(v.max_crush_m < 1.0, "{} crushed {} m", v.id, v.max_crush_m);
+    }
+    let res = r.balances.energy_residual_rel;
+    assert!(res.is_finite() && res.abs() < 0.5, "energy residual {res}");
+    assert!(has(&r, "energy balance does not close"), "{:?}", r.diagnostics.warnings);
+}

@@ -73,7 +73,24 @@ fn the_check_reports_the_difference_to_a_run_at_half_the_step() {
 
 #[test]
 fn a_converged_run_passes_the_check_without_a_warning() {
-    let r = run(&checked(with_tyres(50.0, 40.0, 150.0, 0.8)));
+    // B at 35 km/h: the run at 5 ms is converged, judged independently of the check by a run at
+    // a quarter of the step (1.25 ms) within the check's own limits. (At 40 km/h, B's rest
+    // heading at 5 ms lies 5 deg from the runs at 1.25 and 0.625 ms: not converged, and the
+    // check rightly says so.)
+    let converged = with_tyres(50.0, 35.0, 150.0, 0.8);
+    let plain = run(&converged);
+    let mut quarter = converged.clone();
+    quarter.solver.get_or_insert_with(Default::default).time_step_ms = Some(1.25);
+    let fine = run(&quarter);
+    for (p, f) in plain.vehicles.iter().zip(&fine.vehicles) {
+        let (rp, rf) = (p.rest.as_ref().expect("at rest"), f.rest.as_ref().expect("at rest"));
+        let close =
+            |what: &str, a: f64, b: f64, limit: f64| assert!((a - b).abs() < limit, "{} {what} {a} against {b}", p.id);
+        close("delta-V", p.delta_v_kmh, f.delta_v_kmh, 1.0);
+        close("rest heading", rp.heading_deg, rf.heading_deg, 5.0);
+        assert!(rest_distance(rp, rf) < 0.5, "{} rest moved {} m", p.id, rest_distance(rp, rf));
+    }
+    let r = run(&checked(converged));
     let c = r.step_check.as_ref().expect("a step check");
     assert!(c.within_limits, "{c:?}");
     assert!(c.max_rest_shift_m <= c.limits.rest_m && c.max_delta_v_change_kmh <= c.limits.delta_v_kmh);

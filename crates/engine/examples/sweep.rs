@@ -1,6 +1,6 @@
 //! Times the oblique offset example (dt 5 ms, 50 nodes, tyres, run-out to rest) over a grid of
 //! the Monte Carlo example's parameter box, one line per case: where the samples' cost comes from
-//! (contact steps, contact rounds, Newton iterations), which a single benchmark case cannot show.
+//! (contact steps, Newton iterations), which a single benchmark case cannot show.
 //! `cargo run --release -p recontour-engine --example sweep -- [speed_a speed_b heading_b mu [reps]]`;
 //! without arguments it runs the whole grid, three repetitions each, and prints the best time.
 
@@ -35,10 +35,9 @@ fn main() {
                     let r = last.expect("one run");
                     let d = serde_json::to_value(&r.diagnostics).expect("json");
                     println!(
-                        "A {va} km/h, B {vb} km/h at {hb} deg, mu {mu}: {best:.2} ms, steps {}, contact steps {}, rounds {}, Newton {}, line search {}, rest at {}",
+                        "A {va} km/h, B {vb} km/h at {hb} deg, mu {mu}: {best:.2} ms, steps {}, contact steps {}, Newton {}, line search {}, rest at {}",
                         d["steps"],
                         d["contact_steps"],
-                        d["contact_rounds"],
                         d["newton_iterations"],
                         d["line_search_evaluations"],
                         r.vehicles[0].rest.as_ref().map_or("none (max_time_s)".into(), |x| format!("{:.3} s", x.t_s)),

@@ -11,11 +11,20 @@
 //!   would give. Without two crossings (one outline inside the other) the plane falls back to the
 //!   master's contour along its intruded nodes. The *master* (more intruded nodes) orients the
 //!   plane's normal.
-//! - **Pairs**: the master's intruded nodes are traced along the PDOF to the other outline, as in
-//!   the paper; after the force solve, any node of either body still inside the other's deformed
-//!   outline is linked too and the solve repeated ([`residual_links`]), so no intrusion is left.
+//! - **Pairs**: every intruded node of either body is linked to the face of the other outline
+//!   that it entered, found along the impact-plane normal ([`link_nodes`]). Where that face lies
+//!   far across the other body — a node hooked into a pocket of the other outline, as when two
+//!   corners interlock — the node is linked to its nearest face instead: along the normal its
+//!   "intrusion" would be the other car's width (metres in one step), and the force solve would
+//!   drive the two contours through each other (5 m of crush in a 3.5 m car,
+//!   tests/interlocked.rs). With that rule no second force solve is needed for nodes left inside
+//!   the deformed outlines after the solve: what a solve leaves, the next step links. An earlier
+//!   version took up to four such solves per step, which doubled the cost of an impact and was
+//!   the less robust of the two over 1,200 random crashes (README, performance).
 
-use crate::geometry::{Aabb, V2, convex_hull, cross, perp, point_in_polygon, ray_exit, segment_intersection};
+use crate::geometry::{
+    Aabb, V2, convex_hull, cross, nearest_edge, perp, point_in_polygon, ray_exit, segment_intersection,
+};
 
 /// A body as the contact phase sees it: its current outline in the global frame.
 pub struct BodyView<'a> {
@@ -195,68 +204,56 @@ pub fn detect(ia: usize, a: &BodyView, ib: usize, b: &BodyView, mu: f64) -> Opti
 /// that no real contact does (with `mu = 0` it even feeds energy in).
 fn link_nodes(ix: usize, x: &BodyView, iy: usize, y: &BodyView, nodes: &[usize], out: V2, mu: f64) -> Vec<Link> {
     let ny = y.points.len();
+    let outward = |k: usize| {
+        let e = y.points[(k + 1) % ny] - y.points[k];
+        V2::new(e.y, -e.x).normalize()
+    };
     nodes
         .iter()
-        .filter_map(|&i| {
+        .map(|&i| {
             let p = x.points[i];
-            let face = ray_exit(p, out, y.points)?;
-            let a0 = y.points[face.edge];
-            let a1 = y.points[(face.edge + 1) % ny];
-            let e = a1 - a0;
-            let mut n_s = V2::new(e.y, -e.x).normalize();
-            if n_s.dot(&out) < 0.2 {
-                n_s = out;
-            }
+            // The face the node entered: along the impact-plane normal, unless the node is hooked
+            // into a pocket of the other outline. Then the face along the normal lies across the
+            // other body (metres away, where a step moves centimetres), and the node sits just
+            // inside a face that looks back against the normal: that face is the one it entered.
+            // Both conditions are needed: next to a corner of the other body a node is close to
+            // the side face (perpendicular to the normal) while the face along the normal lies
+            // as deep as the crush, and that node is not hooked.
+            let (nearest, dist) = nearest_edge(p, y.points);
+            let hooked = |t: f64| t > 2.0 * dist + HOOK_SLACK_M && outward(nearest).dot(&out) < HOOK_FACING;
+            let exit = ray_exit(p, out, y.points).filter(|h| !hooked(h.t));
             // Depth below the face, and the intrusion along the link's PDOF to the face's line:
             // measured on that face alone, so a PDOF tilted by friction cannot run along the
             // outline to some far edge.
-            let depth = (p + out * face.t - p).dot(&n_s);
+            let (edge, n_s, depth) = match exit {
+                Some(exit) => {
+                    let n = outward(exit.edge);
+                    let n = if n.dot(&out) < 0.2 { out } else { n };
+                    (exit.edge, n, (out * exit.t).dot(&n))
+                }
+                None => {
+                    let n = outward(nearest);
+                    (nearest, n, (y.points[nearest] - p).dot(&n).max(0.0))
+                }
+            };
+            let a0 = y.points[edge];
+            let e = y.points[(edge + 1) % ny] - a0;
             let w = x.point_velocity(p) - y.point_velocity(p);
             let (node_dir, sliding) = pdof(n_s, w, mu);
             let delta = depth / node_dir.dot(&n_s).max(0.2);
             let q = p + node_dir * delta;
             let s = ((q - a0).dot(&e) / e.norm_squared()).clamp(0.0, 1.0);
-            Some(Link { delta, node_body: ix, node: i, node_dir, edge_body: iy, edge: face.edge, s, sliding })
+            Link { delta, node_body: ix, node: i, node_dir, edge_body: iy, edge, s, sliding }
         })
         .collect()
 }
 
-/// Distance from `p` to the nearest edge of a closed polygon.
-pub fn distance_to_outline(p: V2, pts: &[V2]) -> f64 {
-    let n = pts.len();
-    (0..n)
-        .map(|k| {
-            let a = pts[k];
-            let e = pts[(k + 1) % n] - a;
-            let t = ((p - a).dot(&e) / e.norm_squared().max(1e-300)).clamp(0.0, 1.0);
-            (a + e * t - p).norm()
-        })
-        .fold(f64::INFINITY, f64::min)
-}
-
-/// Intrusions left after a force solve: nodes of either body deeper than `min_depth` inside the
-/// other's *deformed* outline, linked as at the start of the step. The force solve closes each
-/// intrusion along its link only, so a node that also moved sideways, or a node of the other body
-/// that was not linked, can be left inside; left there, it would be counted again next step as new
-/// intrusion, and its spring work would have no counterpart in the bodies' motion. The views must
-/// carry the bodies' velocities (for the links' friction cones).
-pub fn residual_links(c: &Contact, a: &BodyView, b: &BodyView, min_depth: f64) -> Vec<Link> {
-    let inside = |x: &BodyView, y: &BodyView| -> Vec<usize> {
-        x.points
-            .iter()
-            .enumerate()
-            .filter(|(_, p)| {
-                y.bbox.contains(**p)
-                    && point_in_polygon(**p, y.points)
-                    && distance_to_outline(**p, y.points) > min_depth
-            })
-            .map(|(i, _)| i)
-            .collect()
-    };
-    let mut links = link_nodes(c.a, a, c.b, b, &inside(a, b), -c.normal, c.mu);
-    links.extend(link_nodes(c.b, b, c.a, a, &inside(b, a), c.normal, c.mu));
-    links
-}
+/// How much farther than the nearest face the face along the impact-plane normal must lie for a
+/// node to count as hooked (metres).
+const HOOK_SLACK_M: f64 = 0.01;
+/// Cosine between the nearest face's outward normal and the impact-plane normal below which
+/// that face looks back against the normal (a side face, perpendicular to it, does not).
+const HOOK_FACING: f64 = -0.5;
 
 /// Slip speed below which friction between the bodies is scaled down linearly (m/s).
 ///
@@ -349,5 +346,29 @@ mod tests {
         for l in &c.links {
             assert!(l.delta > 0.0 && l.delta < 0.2);
         }
+    }
+
+    #[test]
+    fn a_node_hooked_into_a_pocket_is_linked_to_the_nearest_face() {
+        // A U open upwards; the node is 5 cm inside its right arm, next to the pocket. Along the
+        // plane normal (+x) the arm is 1 m wide: that is not how far the node went in.
+        let u = [(0.0, 0.0), (3.0, 0.0), (3.0, 2.0), (2.0, 2.0), (2.0, 0.5), (1.0, 0.5), (1.0, 2.0), (0.0, 2.0)];
+        let pu: Vec<V2> = u.iter().map(|&(x, y)| V2::new(x, y)).collect();
+        let px = vec![V2::new(2.05, 1.0)];
+        fn view(pts: &[V2]) -> BodyView<'_> {
+            BodyView { points: pts, bbox: Aabb::from_points(pts), cg: V2::zeros(), vel: V2::zeros(), yaw_rate: 0.0 }
+        }
+        let (x, y) = (view(&px), view(&pu));
+        let links = link_nodes(0, &x, 1, &y, &[0], V2::new(1.0, 0.0), 0.0);
+        assert_eq!(links.len(), 1);
+        let l = links[0];
+        assert_eq!(l.edge, 3, "the arm's inner face, from (2, 2) to (2, 0.5)");
+        assert_relative_eq!(l.delta, 0.05, max_relative = 1e-9);
+        assert_relative_eq!(l.node_dir.x, -1.0, max_relative = 1e-12);
+        // Just inside the arm's outer face the normal's face is the nearest one, and is kept.
+        let px = vec![V2::new(2.95, 1.0)];
+        let links = link_nodes(0, &view(&px), 1, &y, &[0], V2::new(1.0, 0.0), 0.0);
+        assert_eq!(links[0].edge, 1);
+        assert_relative_eq!(links[0].delta, 0.05, max_relative = 1e-9);
     }
 }

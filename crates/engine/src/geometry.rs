@@ -166,6 +166,19 @@ pub fn ray_exit(p: V2, dir: V2, pts: &[V2]) -> Option<RayHit> {
     best
 }
 
+/// Nearest edge of a closed polygon to `p`, and the distance to it.
+pub fn nearest_edge(p: V2, pts: &[V2]) -> (usize, f64) {
+    let n = pts.len();
+    (0..n)
+        .map(|k| {
+            let a = pts[k];
+            let e = pts[(k + 1) % n] - a;
+            let t = ((p - a).dot(&e) / e.norm_squared().max(1e-300)).clamp(0.0, 1.0);
+            (k, (a + e * t - p).norm())
+        })
+        .fold((0, f64::INFINITY), |b, c| if c.1 < b.1 { c } else { b })
+}
+
 /// Intersection point of segments `a0a1` and `b0b1`, if they properly cross or touch.
 pub fn segment_intersection(a0: V2, a1: V2, b0: V2, b1: V2) -> Option<V2> {
     let r = a1 - a0;

@@ -255,7 +255,9 @@ pub struct Diagnostics {
     pub max_rod_stretch_m: f64,
     /// Steps repeated shorter to end where a contact's closing speed crosses zero.
     pub shortened_steps: usize,
-    /// Extra force solves for nodes left inside a deformed outline.
+    /// Always 0. It counted extra force solves for nodes left inside a deformed outline, which
+    /// the engine no longer takes (see [`crate::contact`]); kept so that scripts reading it go on
+    /// working.
     pub contact_rounds: usize,
     /// Newton iterations and line-search energy evaluations of all force solves.
     pub newton_iterations: usize,

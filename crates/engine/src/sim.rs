@@ -358,10 +358,6 @@ pub const REST_SPEED_MPS: f64 = 0.05;
 pub const REST_YAW_DEGS: f64 = 0.5;
 /// Shortest step the step control will take, relative to `time_step_ms`.
 const MIN_STEP_FRACTION: f64 = 1e-3;
-/// Depth below which a node left inside another body's deformed outline is accepted as touching.
-const RESIDUAL_INTRUSION_M: f64 = 5e-4;
-/// Extra force solves per step for such nodes.
-const MAX_CONTACT_ROUNDS: usize = 4;
 /// Change of closing speed within one step below which a contact turning round is not worth
 /// shortening the step for: resting contacts during the run-out turn round every step, gently.
 const TURNING_MIN_SPEED_MPS: f64 = 0.2;
@@ -433,8 +429,6 @@ struct StepReport {
     relaxed: bool,
     links: usize,
     force_iterations: usize,
-    /// Extra force solves for intrusions left inside deformed outlines.
-    contact_rounds: usize,
     newton: usize,
     line_search: usize,
     force_converged: bool,
@@ -590,7 +584,6 @@ impl Run<'_> {
             relaxed,
             links: 0,
             force_iterations: 0,
-            contact_rounds: 0,
             newton: 0,
             line_search: 0,
             force_converged: true,
@@ -660,63 +653,9 @@ impl Run<'_> {
                 .flat_map(|c| c.links.iter())
                 .map(|l| if l.node_body < nv { st.vr[l.node_body].node_force[l.node] } else { 0.0 })
                 .collect();
-            let mut sol = forces::solve(&delta, &entries, &mut solves, self.setup.closure_tol, &guess);
+            let sol = forces::solve(&delta, &entries, &mut solves, self.setup.closure_tol, &guess);
             rep.newton += sol.newton;
             rep.line_search += sol.line_search;
-            // Close what the solve left inside the other bodies' deformed outlines.
-            for _ in 0..MAX_CONTACT_ROUNDS {
-                let deformed: Vec<Vec<V2>> = (0..nb)
-                    .map(|b| {
-                        if b < nv && rep.in_contact[b] {
-                            let v = &st.vr[b];
-                            let (c, sn) = (v.heading.cos(), v.heading.sin());
-                            models[b]
-                                .anchors
-                                .iter()
-                                .zip(&solves[slot[b]].u)
-                                .map(|(a, u)| v.pos + rotate(a + u, c, sn))
-                                .collect()
-                        } else {
-                            outlines[b].clone()
-                        }
-                    })
-                    .collect();
-                let view = |b: usize| {
-                    let (cg, vel, yaw_rate) = if b < nv {
-                        (st.vr[b].pos, st.vr[b].vel, st.vr[b].omega)
-                    } else {
-                        (V2::zeros(), V2::zeros(), 0.0)
-                    };
-                    BodyView { points: &deformed[b], bbox: Aabb::from_points(&deformed[b]), cg, vel, yaw_rate }
-                };
-                let mut added = 0;
-                for ci in 0..contacts.len() {
-                    let (a, b) = (contacts[ci].a, contacts[ci].b);
-                    let extra = contact::residual_links(&contacts[ci], &view(a), &view(b), RESIDUAL_INTRUSION_M);
-                    for mut l in extra {
-                        let id = delta.len();
-                        let first = entries.len();
-                        push_link(&l, id, &mut entries, &st.vr);
-                        let closure: f64 = entries[first..]
-                            .iter()
-                            .map(|e| e.g.dot(&(solves[e.veh].u[e.node] - solves[e.veh].u0[e.node])))
-                            .sum();
-                        l.delta += closure;
-                        delta.push(l.delta);
-                        link_of.push((ci, contacts[ci].links.len()));
-                        contacts[ci].links.push(l);
-                        added += 1;
-                    }
-                }
-                if added == 0 {
-                    break;
-                }
-                rep.contact_rounds += 1;
-                let guess = sol.forces.clone();
-                sol = forces::solve(&delta, &entries, &mut solves, self.setup.closure_tol, &guess);
-                rep.newton += sol.newton;
-                rep.line_search += sol.line_search;
-            }
             rep.links = delta.len();
             for v in st.vr.iter_mut() {
                 v.node_force.iter_mut().for_each(|x| *x = 0.0);
@@ -1014,7 +953,7 @@ fn check_initial_overlap(s: &Scenario, models: &[VehicleModel], obstacles: &[Obs
             let depth = |x: &[V2], y: &[V2]| -> f64 {
                 x.iter()
                     .filter(|p| crate::geometry::point_in_polygon(**p, y))
-                    .map(|p| contact::distance_to_outline(*p, y))
+                    .map(|p| crate::geometry::nearest_edge(*p, y).1)
                     .fold(0.0, f64::max)
             };
             let d = depth(&all[a], &all[b]).max(depth(&all[b], &all[a]));
@@ -1202,7 +1141,6 @@ fn run(
                 rep.contacts.iter().any(|c| c.sliding || c.links.iter().any(|l| l.sliding)) as usize;
             diag.max_links = diag.max_links.max(rep.links);
             diag.max_force_iterations = diag.max_force_iterations.max(rep.force_iterations);
-            diag.contact_rounds += rep.contact_rounds;
             diag.newton_iterations += rep.newton;
             diag.line_search_evaluations += rep.line_search;
             diag.max_closure_residual_m = diag.max_closure_residual_m.max(rep.closure_residual);

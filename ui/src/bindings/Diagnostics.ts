@@ -6,7 +6,9 @@ export type Diagnostics = { steps: number, contact_steps: number, sliding_contac
  */
 shortened_steps: number, 
 /**
- * Extra force solves for nodes left inside a deformed outline.
+ * Always 0. It counted extra force solves for nodes left inside a deformed outline, which
+ * the engine no longer takes (see [`crate::contact`]); kept so that scripts reading it go on
+ * working.
  */
 contact_rounds: number, 
 /**
