@@ -9,7 +9,7 @@ mod common;
 use common::pair::{Params, build};
 use common::*;
 
-/// Case 38 of the 64 random scenarios: A's front corner wraps round B's rear corner.
+/// Case 38 of the random scenarios (tests/properties.rs): A's front corner wraps round B's rear corner.
 fn interlocked(mu: f64) -> Params {
     Params {
         m: [1932.745265629986, 1948.876104966562],

@@ -47,7 +47,7 @@ fn finite(x: f64, what: &str) -> Result<(), TestCaseError> {
 }
 
 proptest! {
-    // A fixed seed: CI runs the same 64 cases every time (a failure reproduces), and the
+    // A fixed seed: CI runs the same 256 cases every time (a failure reproduces), and the
     // regression file is not needed.
     #![proptest_config(ProptestConfig {
         cases: 256,
@@ -88,9 +88,10 @@ proptest! {
         // crashes like the oblique example stay below 1 % (balances.rs). One case of these 256
         // goes beyond, at -16 %: corners interlocked with a friction of 0.74 (tests/interlocked.rs),
         // where the discrete contact feeds the springs when the slip at a loaded node reverses.
-        // That case lies between -10 % and -34 % over time steps from 0.5 to 5 ms with or without
-        // the contact rounds the engine used to take; with them it happened to give -11 % at this
-        // step, and the bound was 15 %. Over 1,200 further random cases (seeds 7 and 11) the
+        // Over time steps from 0.5 to 5 ms that case lies between +1.4 % and -34 %; with the
+        // contact rounds the engine used to take it lay between +1 % and -47 % from 0.8 to 5 ms
+        // and at -1,179 % at 0.5 ms, and happened to give -11 % at this step, when the bound was
+        // 15 %. Over 1,200 further random cases (seeds 7 and 11) the
         // engine now stays within 14 %, where the rounds let one case reach -19 % and another
         // blow up to -3,955 %.
         if r.impact.is_some() {

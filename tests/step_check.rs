@@ -75,8 +75,8 @@ fn the_check_reports_the_difference_to_a_run_at_half_the_step() {
 fn a_converged_run_passes_the_check_without_a_warning() {
     // B at 35 km/h: the run at 5 ms is converged, judged independently of the check by a run at
     // a quarter of the step (1.25 ms) within the check's own limits. (At 40 km/h, B's rest
-    // heading at 5 ms lies 5 deg from the runs at 1.25 and 0.625 ms: not converged, and the
-    // check rightly says so.)
+    // heading at 5 ms lies 5.2 deg from a run at 0.625 ms and 5.9 deg from the check's 2.5 ms
+    // run, beyond its 5 deg: not converged, and the check warns.)
     let converged = with_tyres(50.0, 35.0, 150.0, 0.8);
     let plain = run(&converged);
     let mut quarter = converged.clone();

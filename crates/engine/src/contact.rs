@@ -173,7 +173,7 @@ pub fn detect(ia: usize, a: &BodyView, ib: usize, b: &BodyView, mu: f64) -> Opti
     // Every intruded node of either body is linked (two-pass node-to-face contact): each link
     // keeps its node outside the face it entered, along that face's normal, so the two passes
     // describe the same non-penetration and do not over-close the gap. Tracing only the master's
-    // nodes, as the paper does, leaves the other body's nodes inside for a second solve.
+    // nodes, as the paper does, would leave the other body's nodes inside.
     let mut links = link_nodes(ia, a, ib, b, &in_a, -normal, mu);
     links.extend(link_nodes(ib, b, ia, a, &in_b, normal, mu));
     Some(Contact {
@@ -197,8 +197,8 @@ pub fn detect(ia: usize, a: &BodyView, ib: usize, b: &BodyView, mu: f64) -> Opti
 ///
 /// The paper traces every node along the one PDOF of the contact and notes that this holds "in
 /// case of small intrusion areas ... in the first instance". Here each node gets its own PDOF
-/// from the same rule applied locally: the face of `y` it entered (found along `out`), that
-/// face's normal, the relative velocity of the two bodies at the node and the friction cone.
+/// from the same rule applied locally: the face of `y` it entered (found along `out`, or the
+/// face it sits behind when it is hooked into a pocket of `y`), that face's normal, the relative velocity of the two bodies at the node and the friction cone.
 /// On a flat contact face all links share one PDOF, as in the paper; on curved or rotating
 /// contacts a single direction would push nodes across inclined faces, doing work on the sliding
 /// that no real contact does (with `mu = 0` it even feeds energy in).
@@ -231,6 +231,8 @@ fn link_nodes(ix: usize, x: &BodyView, iy: usize, y: &BodyView, nodes: &[usize],
                     let n = if n.dot(&out) < 0.2 { out } else { n };
                     (exit.edge, n, (out * exit.t).dot(&n))
                 }
+                // Hooked, or no face along the normal at all (round-off only: from inside a closed
+                // outline every ray leaves it): the nearest face.
                 None => {
                     let n = outward(nearest);
                     (nearest, n, (y.points[nearest] - p).dot(&n).max(0.0))
@@ -370,5 +372,24 @@ mod tests {
         let links = link_nodes(0, &view(&px), 1, &y, &[0], V2::new(1.0, 0.0), 0.0);
         assert_eq!(links[0].edge, 1);
         assert_relative_eq!(links[0].delta, 0.05, max_relative = 1e-9);
+    }
+
+    #[test]
+    fn a_node_next_to_the_other_bodys_corner_is_not_hooked() {
+        // B's front face at x = 0 faces A (towards -x); A's corner node went 20 cm into B, 1 mm
+        // inside B's side face. The side face is the nearest (perpendicular to the normal), the
+        // front face lies 20 cm away: the node is linked to the front face, 20 cm deep, not pushed
+        // sideways onto the side.
+        let b = [(0.0, -0.801), (4.0, -0.801), (4.0, 0.801), (0.0, 0.801)];
+        let pb: Vec<V2> = b.iter().map(|&(x, y)| V2::new(x, y)).collect();
+        let px = vec![V2::new(0.2, 0.8)];
+        let view = |pts: &[V2]| -> (Vec<V2>, Aabb) { (pts.to_vec(), Aabb::from_points(pts)) };
+        let ((xa, xb), (ya, yb)) = (view(&px), view(&pb));
+        let x = BodyView { points: &xa, bbox: xb, cg: V2::zeros(), vel: V2::zeros(), yaw_rate: 0.0 };
+        let y = BodyView { points: &ya, bbox: yb, cg: V2::zeros(), vel: V2::zeros(), yaw_rate: 0.0 };
+        let links = link_nodes(0, &x, 1, &y, &[0], V2::new(-1.0, 0.0), 0.0);
+        assert_eq!(links[0].edge, 3, "B's front face, from (0, 0.801) to (0, -0.801)");
+        assert_relative_eq!(links[0].delta, 0.2, max_relative = 1e-9);
+        assert_relative_eq!(links[0].node_dir.x, -1.0, max_relative = 1e-12);
     }
 }

@@ -245,9 +245,10 @@ fn speeds_spec(a: f64, b: f64, off: f64) -> FitSpec {
 /// At 1 ms. At the example's 5 ms the rest positions carry numerical noise that is rough at the
 /// scale of a km/h (README, known limitations): a grid of the misfit every 0.5 km/h over A 46–52
 /// and B 37–41 km/h shows the true speeds as an isolated zero beside a wider second basin at
-/// about 48.5 / 39 km/h, and a simplex that falls into that basin ends 1.5 km/h off (with and
-/// without the contact rounds the engine used to take). At 1 ms the grid has one smooth basin,
-/// around the true speeds.
+/// about 48.5 / 39 km/h, and a simplex that falls into that basin ends 1.5 km/h off. With the
+/// contact rounds the engine used to take, the grid was as rough (a basin at 48.5 / 38.5 km/h)
+/// and the fit at 5 ms happened to reach the true speeds. At 1 ms the grid has one smooth
+/// basin, around the true speeds.
 #[test]
 fn fitting_its_own_rest_positions_recovers_the_speeds() {
     let mut s = oblique();
