@@ -23,7 +23,7 @@
 //!   the less robust of the two over 1,200 random crashes (README, performance).
 
 use crate::geometry::{
-    Aabb, V2, convex_hull, cross, nearest_edge, perp, point_in_polygon, ray_exit, segment_intersection,
+    Aabb, V2, convex_hull, cross, nearest_edge, perp, point_in_polygon, ray_exit, ring_next, segment_intersection,
 };
 
 /// A body as the contact phase sees it: its current outline in the global frame.
@@ -118,15 +118,16 @@ pub fn detect(ia: usize, a: &BodyView, ib: usize, b: &BodyView, mu: f64) -> Opti
     let na = a.points.len();
     let nb = b.points.len();
     let reg = region.inflate(1e-9);
-    let edges_b: Vec<usize> = (0..nb).filter(|&j| reg.segment_may_touch(b.points[j], b.points[(j + 1) % nb])).collect();
+    let edges_b: Vec<usize> =
+        (0..nb).filter(|&j| reg.segment_may_touch(b.points[j], b.points[ring_next(j, nb)])).collect();
     for i in 0..na {
         let p0 = a.points[i];
-        let p1 = a.points[(i + 1) % na];
+        let p1 = a.points[ring_next(i, na)];
         if !reg.segment_may_touch(p0, p1) {
             continue;
         }
         for &j in &edges_b {
-            if let Some(x) = segment_intersection(p0, p1, b.points[j], b.points[(j + 1) % nb]) {
+            if let Some(x) = segment_intersection(p0, p1, b.points[j], b.points[ring_next(j, nb)]) {
                 crossings.push(x);
             }
         }
@@ -205,7 +206,7 @@ pub fn detect(ia: usize, a: &BodyView, ib: usize, b: &BodyView, mu: f64) -> Opti
 fn link_nodes(ix: usize, x: &BodyView, iy: usize, y: &BodyView, nodes: &[usize], out: V2, mu: f64) -> Vec<Link> {
     let ny = y.points.len();
     let outward = |k: usize| {
-        let e = y.points[(k + 1) % ny] - y.points[k];
+        let e = y.points[ring_next(k, ny)] - y.points[k];
         V2::new(e.y, -e.x).normalize()
     };
     nodes
@@ -219,9 +220,16 @@ fn link_nodes(ix: usize, x: &BodyView, iy: usize, y: &BodyView, nodes: &[usize],
             // Both conditions are needed: next to a corner of the other body a node is close to
             // the side face (perpendicular to the normal) while the face along the normal lies
             // as deep as the crush, and that node is not hooked.
-            let (nearest, dist) = nearest_edge(p, y.points);
-            let hooked = |t: f64| t > 2.0 * dist + HOOK_SLACK_M && outward(nearest).dot(&out) < HOOK_FACING;
-            let exit = ray_exit(p, out, y.points).filter(|h| !hooked(h.t));
+            // The nearest face is sought only when it can matter: a face along the normal within
+            // HOOK_SLACK_M cannot count as hooked, and that is most intruded nodes of a step.
+            let mut near = None;
+            let mut nearest_face = || *near.get_or_insert_with(|| nearest_edge(p, y.points));
+            let exit = ray_exit(p, out, y.points).filter(|h| {
+                h.t <= HOOK_SLACK_M || {
+                    let (nearest, dist) = nearest_face();
+                    !(h.t > 2.0 * dist + HOOK_SLACK_M && outward(nearest).dot(&out) < HOOK_FACING)
+                }
+            });
             // Depth below the face, and the intrusion along the link's PDOF to the face's line:
             // measured on that face alone, so a PDOF tilted by friction cannot run along the
             // outline to some far edge.
@@ -234,6 +242,7 @@ fn link_nodes(ix: usize, x: &BodyView, iy: usize, y: &BodyView, nodes: &[usize],
                 // Hooked, or no face along the normal at all (round-off only: from inside a closed
                 // outline every ray leaves it): the nearest face.
                 None => {
+                    let nearest = nearest_face().0;
                     let n = outward(nearest);
                     (nearest, n, (y.points[nearest] - p).dot(&n).max(0.0))
                 }

@@ -112,6 +112,8 @@ pub struct Workspace {
     pub force_cache: GradientCache,
     /// The force solve's buffers for this contour, kept between steps.
     pub force_scratch: crate::forces::ForceScratch,
+    /// Spring energy and rod stretches of the contour's last loaded shape.
+    pub shape: ShapeCache,
 }
 
 impl Workspace {
@@ -128,6 +130,7 @@ impl Workspace {
             line: LineTerms::default(),
             force_cache: GradientCache::new(n),
             force_scratch: Default::default(),
+            shape: ShapeCache::default(),
         }
     }
 }
@@ -292,6 +295,56 @@ impl GradientCache {
     /// The largest spring force (a force magnitude typical of the state).
     pub fn max_spring_force(&self) -> f64 {
         self.spring_f.iter().copied().fold(0.0, f64::max)
+    }
+}
+
+/// A contour's spring energy and largest rod stretch, kept spring by spring and rod by rod with
+/// the displacement and laws each was evaluated at: a step in a long contact moves only the
+/// chains of the dent, and summing every spring and rod anew each step took a tenth of such a
+/// run. The sum runs in spring order and the maximum over all rods, so the values are those of
+/// [`Springs::spring_energy`] and [`Springs::max_rod_stretch`], to the bit.
+#[derive(Clone, Debug, Default)]
+pub struct ShapeCache {
+    at: Vec<V2>,
+    laws: Vec<[f64; 3]>,
+    potential: Vec<f64>,
+    stretch: Vec<f64>,
+    moved: Vec<bool>,
+}
+
+impl ShapeCache {
+    /// Spring energy and largest rod stretch of displacement field `u` under the laws of `sp`.
+    pub fn energy_and_stretch(&mut self, sp: &Springs, u: &[V2]) -> (f64, f64) {
+        let m = sp.model;
+        let n = u.len();
+        if self.at.len() != n || self.potential.len() != m.springs.len() {
+            // NaN equals nothing, so every term is evaluated on the first call.
+            *self = ShapeCache {
+                at: vec![V2::repeat(f64::NAN); n],
+                laws: vec![[f64::NAN; 3]; m.springs.len()],
+                potential: vec![0.0; m.springs.len()],
+                stretch: vec![0.0; n],
+                moved: vec![true; n],
+            };
+        }
+        for i in 0..n {
+            self.moved[i] = self.at[i] != u[i];
+            self.at[i] = u[i];
+        }
+        for (s, spring) in m.springs.iter().enumerate() {
+            let key = law_key(&sp.branches[s]);
+            if self.moved[spring.node] || self.laws[s] != key {
+                self.laws[s] = key;
+                self.potential[s] = sp.spring_potential(s, u[spring.node]);
+            }
+        }
+        for i in 0..n {
+            let j = ring_next(i, n);
+            if self.moved[i] || self.moved[j] {
+                self.stretch[i] = ((m.anchors[j] + u[j]) - (m.anchors[i] + u[i])).norm() - m.rest_len[i];
+            }
+        }
+        (self.potential.iter().sum(), self.stretch.iter().copied().fold(0.0, f64::max))
     }
 }
 
@@ -663,6 +716,48 @@ mod tests {
             .collect()
     }
 
+    /// The box body with tangential springs (half the normal stiffness), `nodes` nodes.
+    fn sheared_box(nodes: usize) -> VehicleModel {
+        VehicleModel::build(
+            &box_vehicle(1.0e6, 0.5),
+            &ModelSettings { nodes, corner_angle_deg: 30.0, rod_slack_m: 5e-4 },
+            "v",
+        )
+        .expect("model")
+    }
+
+    #[test]
+    fn shape_cache_gives_the_full_sums_after_moves_and_law_changes() {
+        let model = sheared_box(40);
+        let n = model.node_count();
+        let mut branches = fresh(&model);
+        let mut u: Vec<V2> =
+            (0..n).map(|i| V2::new(-0.01 * (i as f64 * 0.7).sin().abs(), 0.004 * (i as f64).cos())).collect();
+        let mut cache = ShapeCache::default();
+        let check = |cache: &mut ShapeCache, u: &[V2], branches: &[SpringBranches]| {
+            let sp = Springs { model: &model, branches };
+            let (e, s) = cache.energy_and_stretch(&sp, u);
+            // To the bit: the step's spring work is a difference of two such energies.
+            assert_eq!(e.to_bits(), sp.spring_energy(u).to_bits());
+            assert_eq!(s.to_bits(), sp.max_rod_stretch(u).to_bits());
+            e
+        };
+        let e0 = check(&mut cache, &u, &branches);
+        // Move three nodes: both their springs and the rods on either side change.
+        for i in [0, 7, n - 1] {
+            u[i] += V2::new(-0.02, 0.01);
+        }
+        let e1 = check(&mut cache, &u, &branches);
+        assert!(e1 > e0, "pushing nodes in stores energy: {e0} -> {e1}");
+        // A spring reaches a new largest crush: its law changes though no node moves.
+        let s = 14;
+        let h = crate::law::SpringHistory { c_max: 0.05, t_peak: 0.0 };
+        branches[s] =
+            SpringBranches::new(&model.laws[model.springs[s].law], &model.tangential_laws[model.springs[s].law], &h);
+        let e2 = check(&mut cache, &u, &branches);
+        assert_ne!(e1.to_bits(), e2.to_bits(), "the new law must be seen");
+    }
+
     #[test]
     fn uniform_push_on_the_front_gives_b_times_width() {
         let model = VehicleModel::build(
@@ -700,12 +795,7 @@ mod tests {
     /// laws holds exactly what a fresh evaluation gives.
     #[test]
     fn a_synced_cache_equals_a_fresh_one_bitwise() {
-        let model = VehicleModel::build(
-            &box_vehicle(1.0e6, 0.5),
-            &ModelSettings { nodes: 30, corner_angle_deg: 30.0, rod_slack_m: 5e-4 },
-            "v",
-        )
-        .expect("model");
+        let model = sheared_box(30);
         let n = model.node_count();
         let mut branches = fresh(&model);
         let mut u: Vec<V2> =

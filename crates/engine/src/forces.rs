@@ -32,8 +32,11 @@ use crate::model::VehicleModel;
 const MAX_NEWTON: usize = 50;
 const MAX_UPDATES: usize = 30;
 /// Largest force left unbalanced at any node when a Newton solve stops, relative to the largest
-/// applied force: 1e-7 of 100 kN is 0.01 N, a displacement error of about 0.1 µm.
-const NEWTON_TOLERANCE: f64 = 1e-9;
+/// applied force: 1e-7 of 100 kN is 0.01 N, a displacement error of about 0.1 µm. (At 1e-9 the
+/// last Newton step of many updates only took 1 N down to round-off: 3 % of the Newton iterations
+/// over the 54 cases of `examples/sweep`, 5 % in the example impact. At 1e-6 the mirror image of the
+/// example no longer agrees to 1e-9 of the impact speed, tests/balances.rs.)
+const NEWTON_TOLERANCE: f64 = 1e-7;
 /// Penalty stiffness relative to the stiffest node spring of the vehicles in contact, for the
 /// first multiplier update and for the later ones. It sets the path, not the answer (every solve
 /// ends within the closure tolerance): stiffer, and each update gains more, but links that sit at
@@ -45,8 +48,10 @@ const NEWTON_TOLERANCE: f64 = 1e-9;
 /// times faster. A solve whose intruded links all carried force last step (a contact that goes
 /// on, as in a long sliding contact) starts there too, and takes the stiff one from the first
 /// update: most such solves then end after one update instead of two (13 % fewer Newton
-/// iterations in the example's run-out).
-const PENALTY_RATIO: [f64; 2] = [1e2, 1e4];
+/// iterations in the example's run-out). The stiff one is 1e5: against 1e4 it leaves a third
+/// update to fewer solves, 10 % fewer Newton iterations over the 54 cases of `examples/sweep`
+/// (7 % in the example impact, 15 % in its run-out); 1e6 gained no more, 1e7 lost.
+const PENALTY_RATIO: [f64; 2] = [1e2, 1e5];
 
 /// One vehicle's share of a force solve.
 pub struct VehicleSolve<'m> {
@@ -83,7 +88,7 @@ pub struct Entry {
 }
 
 /// A link and the (node, unit force) pairs where it acts on one vehicle.
-type LinkOnVehicle = (usize, Vec<(usize, V2)>);
+type LinkOnVehicle = (usize, std::ops::Range<usize>);
 
 /// Outcome of a force solve.
 #[derive(Clone, Debug, Default)]
@@ -102,9 +107,9 @@ pub struct ForceSolution {
 /// through [`VehicleSolve::scratch`], across solves).
 #[derive(Clone, Debug, Default)]
 pub struct ForceScratch {
-    /// The entries acting on this vehicle, in the order of `entries`.
+    /// The entries acting on this vehicle, grouped by link (in the order of `entries` within one).
     entries: Vec<Entry>,
-    /// Its links with the (node, force vector) pairs where each acts.
+    /// Its links, each with the range of `entries` where it acts (grouped by link).
     links: Vec<LinkOnVehicle>,
     cache: GradientCache,
     /// Whether `cache` has been brought up to date with the solve's start.
@@ -192,13 +197,16 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
     }
     let mut work: Vec<ForceScratch> = work.into_iter().flatten().collect();
     for w in &mut work {
-        let mut links: Vec<usize> = w.entries.iter().map(|e| e.link).collect();
-        links.sort_unstable();
-        links.dedup();
-        w.links = links
-            .into_iter()
-            .map(|l| (l, w.entries.iter().filter(|e| e.link == l).map(|e| (e.node, e.g)).collect()))
-            .collect();
+        // Grouped by link in ascending order, keeping each link's entries in their order (the
+        // engine hands them over so already); each link then owns a range of them.
+        w.entries.sort_by_key(|e| e.link);
+        let mut start = 0;
+        for k in 1..=w.entries.len() {
+            if k == w.entries.len() || w.entries[k].link != w.entries[start].link {
+                w.links.push((w.entries[start].link, start..k));
+                start = k;
+            }
+        }
     }
     let k_node = involved
         .iter()
@@ -356,24 +364,25 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                 w.dir.iter_mut().for_each(|d| *d = V2::zeros());
                 w.window.solve_into(&w.rhs, &mut w.dir);
                 w.act.clear();
-                for (l, es) in &w.links {
+                for (l, r) in &w.links {
                     if pos[*l] != usize::MAX {
-                        w.act.extend(es.iter().map(|(node, g)| (pos[*l], *node, *g)));
+                        w.act.extend(w.entries[r.clone()].iter().map(|e| (pos[*l], e.node, e.g)));
                     }
                 }
                 for &(p, node, g) in &w.act {
                     gy[p] += g.dot(&w.dir[node]);
                 }
                 w.spare.extend(w.z.drain(..).map(|(_, zm)| zm));
-                for (l, es) in w.links.iter().filter(|(l, _)| pos[*l] != usize::MAX) {
-                    for &(node, g) in es {
-                        w.gm[node] += g;
+                for (l, r) in w.links.iter().filter(|(l, _)| pos[*l] != usize::MAX) {
+                    let es = &w.entries[r.clone()];
+                    for e in es {
+                        w.gm[e.node] += e.g;
                     }
                     let mut zm = w.spare.pop().unwrap_or_else(|| vec![V2::zeros(); w.gm.len()]);
                     zm.iter_mut().for_each(|x| *x = V2::zeros());
-                    w.window.solve_touching(es.iter().map(|(node, _)| *node), &w.gm, &mut zm);
-                    for &(node, _) in es {
-                        w.gm[node] = V2::zeros();
+                    w.window.solve_touching(es.iter().map(|e| e.node), &w.gm, &mut zm);
+                    for e in es {
+                        w.gm[e.node] = V2::zeros();
                     }
                     let col = pos[*l];
                     for &(p, node, g) in &w.act {

@@ -150,7 +150,7 @@ pub fn ray_exit(p: V2, dir: V2, pts: &[V2]) -> Option<RayHit> {
     let mut best: Option<RayHit> = None;
     for i in 0..n {
         let a = pts[i];
-        let b = pts[(i + 1) % n];
+        let b = pts[ring_next(i, n)];
         let e = b - a;
         let den = cross(dir, e);
         if den.abs() < 1e-300 {
@@ -172,7 +172,7 @@ pub fn nearest_edge(p: V2, pts: &[V2]) -> (usize, f64) {
     (0..n)
         .map(|k| {
             let a = pts[k];
-            let e = pts[(k + 1) % n] - a;
+            let e = pts[ring_next(k, n)] - a;
             let t = ((p - a).dot(&e) / e.norm_squared().max(1e-300)).clamp(0.0, 1.0);
             (k, (a + e * t - p).norm())
         })

@@ -462,22 +462,29 @@ impl Run<'_> {
             .collect()
     }
 
-    /// Whether any vehicle could touch another body within a step of `dt` (bounding boxes grown by
-    /// the distance travelled): only then is the state saved for a possible repeat.
-    fn contact_possible(&self, st: &State, dt: f64) -> bool {
-        let boxes: Vec<Aabb> = (0..self.nb)
-            .map(|b| {
-                if b < self.nv {
-                    let v = &st.vr[b];
-                    let r = self.models[b].radius_m;
-                    Aabb { min: v.pos - V2::new(r, r), max: v.pos + V2::new(r, r) }
-                        .inflate(v.vel.norm() * dt + v.omega.abs() * r * dt + 1e-6)
-                } else {
-                    self.obstacles[b - self.nv].bbox
-                }
-            })
-            .collect();
+    /// A box that holds body `b`'s whole outline: for a vehicle, round its CG by the contour's
+    /// radius and its largest relaxed displacement, grown by `travel(radius)` (metres).
+    fn reach(&self, st: &State, b: usize, travel: impl Fn(&VehicleRun, f64) -> f64) -> Aabb {
+        if b < self.nv {
+            let v = &st.vr[b];
+            let u_max = v.u_rel.iter().map(|u| u.norm_squared()).fold(0.0, f64::max).sqrt();
+            let r = self.models[b].radius_m + u_max + 1e-9;
+            Aabb { min: v.pos - V2::new(r, r), max: v.pos + V2::new(r, r) }.inflate(travel(v, r))
+        } else {
+            self.obstacles[b - self.nv].bbox
+        }
+    }
+
+    /// Whether any pair of bodies' reaches ([`Run::reach`], grown by `travel`) overlap.
+    fn bodies_near(&self, st: &State, travel: impl Fn(&VehicleRun, f64) -> f64 + Copy) -> bool {
+        let boxes: Vec<Aabb> = (0..self.nb).map(|b| self.reach(st, b, travel)).collect();
         (0..self.nv).any(|a| ((a + 1)..self.nb).any(|b| boxes[a].overlaps(&boxes[b])))
+    }
+
+    /// Whether any vehicle could touch another body within a step of `dt` (reaches grown by the
+    /// distance travelled): only then is the state saved for a possible repeat.
+    fn contact_possible(&self, st: &State, dt: f64) -> bool {
+        self.bodies_near(st, |v, r| v.vel.norm() * dt + v.omega.abs() * r * dt + 1e-6)
     }
 
     /// Advances `st` by `dt`. `ws` are the vehicles' scratch buffers for the relaxation, kept out
@@ -533,41 +540,45 @@ impl Run<'_> {
                 }
             }
         }
-        // 3. Contacts between the relaxed outlines.
-        let outlines = self.outlines(st);
-        let views: Vec<BodyView> = (0..nb)
-            .map(|b| {
-                if b < nv {
-                    let v = &st.vr[b];
-                    BodyView {
-                        points: &outlines[b],
-                        bbox: Aabb::from_points(&outlines[b]),
-                        cg: v.pos,
-                        vel: v.vel,
-                        yaw_rate: v.omega,
-                    }
-                } else {
-                    let o = &self.obstacles[b - nv];
-                    BodyView {
-                        points: &outlines[b],
-                        bbox: o.bbox,
-                        cg: crate::geometry::centroid(&outlines[b]),
-                        vel: V2::zeros(),
-                        yaw_rate: 0.0,
-                    }
-                }
-            })
-            .collect();
+        // 3. Contacts between the relaxed outlines, once some bodies' reaches overlap: most steps
+        // of a run-out have the vehicles apart, and building the outlines rotates every node.
+        let near = self.bodies_near(st, |_, _| 0.0);
         let mut contacts: Vec<Contact> = Vec::new();
-        for a in 0..nv {
-            for b in (a + 1)..nb {
-                let mu = if b < nv { self.setup.mu_vehicles } else { self.obstacles[b - nv].friction };
-                if let Some(c) = contact::detect(a, &views[a], b, &views[b], mu) {
-                    contacts.push(c);
+        let outlines = if near { self.outlines(st) } else { Vec::new() };
+        if near {
+            let views: Vec<BodyView> = (0..nb)
+                .map(|b| {
+                    if b < nv {
+                        let v = &st.vr[b];
+                        BodyView {
+                            points: &outlines[b],
+                            bbox: Aabb::from_points(&outlines[b]),
+                            cg: v.pos,
+                            vel: v.vel,
+                            yaw_rate: v.omega,
+                        }
+                    } else {
+                        let o = &self.obstacles[b - nv];
+                        BodyView {
+                            points: &outlines[b],
+                            bbox: o.bbox,
+                            cg: crate::geometry::centroid(&outlines[b]),
+                            vel: V2::zeros(),
+                            yaw_rate: 0.0,
+                        }
+                    }
+                })
+                .collect();
+            for a in 0..nv {
+                for b in (a + 1)..nb {
+                    let mu = if b < nv { self.setup.mu_vehicles } else { self.obstacles[b - nv].friction };
+                    if let Some(c) = contact::detect(a, &views[a], b, &views[b], mu) {
+                        contacts.push(c);
+                    }
                 }
             }
+            drop(views);
         }
-        drop(views);
         let mut rep = StepReport {
             contacts: Vec::new(),
             in_contact: vec![false; nv],
@@ -797,7 +808,7 @@ impl Run<'_> {
                 let vs = &solves[slot[i]];
                 let sp = Springs { model: &models[i], branches: &v.branches };
                 let m = &models[i];
-                let (mut energy, rs) = (sp.spring_energy(&vs.u), sp.max_rod_stretch(&vs.u));
+                let (mut energy, rs) = ws[i].shape.energy_and_stretch(&sp, &vs.u);
                 v.spring_work += energy - v.energy;
                 rep.rod_stretch = rep.rod_stretch.max(rs);
                 for ((h, b), spr) in v.history.iter_mut().zip(&mut v.branches).zip(&m.springs) {

@@ -32,7 +32,10 @@ pub struct Wheel {
     pub position: V2,
     /// Static normal load, newtons.
     pub normal_load_n: f64,
-    pub steer_rad: f64,
+    /// Rolling direction in the vehicle frame (unit; `(cos, sin)` of the steer angle): the tyre
+    /// forces of every step rotate it with the heading instead of taking the sine and cosine of
+    /// heading plus steer, a tenth of a long run-out's steps.
+    pub steer_dir: V2,
     /// Braking force as a fraction of the friction limit.
     pub brake: f64,
     pub locked: bool,
@@ -68,7 +71,10 @@ pub fn wheels(
                 id,
                 position: V2::new(x, y),
                 normal_load_n: n,
-                steer_rad: s.and_then(|w| w.steer_deg).unwrap_or(0.0).to_radians(),
+                steer_dir: {
+                    let a = s.and_then(|w| w.steer_deg).unwrap_or(0.0).to_radians();
+                    V2::new(a.cos(), a.sin())
+                },
                 brake: s.and_then(|w| w.brake).unwrap_or(0.0),
                 locked: s.and_then(|w| w.locked).unwrap_or(false),
                 locked_after_impact: s.and_then(|w| w.locked_after_impact).unwrap_or(false),
@@ -109,8 +115,7 @@ pub fn load(wheels: &[Wheel], mu: f64, pos: V2, heading: f64, vel: V2, omega: f6
         let f = if locked {
             -v / speed * limit
         } else {
-            let dir = heading + w.steer_rad;
-            let el = V2::new(dir.cos(), dir.sin());
+            let el = rotate(w.steer_dir, c, s);
             let et = perp(el);
             let vl = v.dot(&el);
             let vt = v.dot(&et);
