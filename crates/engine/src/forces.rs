@@ -44,13 +44,13 @@ const NEWTON_TOLERANCE: f64 = 1e-7;
 /// first update of a solve with new intrusions meets them and the branch changes, where the soft
 /// penalty is robust (on the example impact, against 1e4 throughout: 1e3 took 10 % fewer Newton
 /// iterations, 1e2 about as many as 1e3 and a fifth fewer line-search evaluations, 3e1 more);
-/// the later ones start next to the solution, where the stiff one shrinks the closure error ten
-/// times faster. A solve whose intruded links all carried force last step (a contact that goes
+/// the later ones start next to the solution, where the stiff one shrinks the closure error
+/// faster. A solve whose intruded links all carried force last step (a contact that goes
 /// on, as in a long sliding contact) starts there too, and takes the stiff one from the first
 /// update: most such solves then end after one update instead of two (13 % fewer Newton
 /// iterations in the example's run-out). The stiff one is 1e5: against 1e4 it leaves a third
 /// update to fewer solves, 10 % fewer Newton iterations over the 54 cases of `examples/sweep`
-/// (7 % in the example impact, 15 % in its run-out); 1e6 gained no more, 1e7 lost.
+/// (6 % in the example impact, 15 % in its run-out); 1e6 gained no more, 1e7 lost.
 const PENALTY_RATIO: [f64; 2] = [1e2, 1e5];
 
 /// One vehicle's share of a force solve.
