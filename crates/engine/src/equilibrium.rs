@@ -17,9 +17,10 @@
 //! O(n) by [`crate::cyclic`]. The gradient of `E` is the residual of the paper's equilibrium
 //! equations; convergence is declared when it is negligible against the forces involved.
 //!
-//! The engine uses this solve to relax a loaded contour (no forces): every loaded spring then
-//! leaves its kink along its unloading line, so the tangent takes the unloading slope there
-//! ([`crate::law::Branch::unloading_stiffness`]) and the first Newton step lands close to the
+//! The engine uses this solve to relax a loaded contour (no forces), from its last relaxed shape
+//! (see `relaxed_current` in [`crate::sim`]). A spring that sits on its kink then leaves it
+//! along its unloading line, so the tangent takes the unloading slope there
+//! ([`crate::law::Branch::unloading_stiffness`]) and the Newton step lands close to the
 //! spring-back instead of overshooting it `1/e²`-fold and searching back along the line.
 
 use nalgebra::Matrix2;

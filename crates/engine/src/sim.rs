@@ -534,7 +534,14 @@ impl Run<'_> {
                 relaxed = true;
                 let sp = Springs { model: &models[i], branches: &v.branches };
                 if !v.relaxed_current {
-                    v.u_rel.copy_from_slice(&v.u);
+                    // Newton starts from the last relaxed shape (the undeformed one before the
+                    // first), not from the loaded shape: since the relaxed shape depends on the
+                    // spring laws only (see `relaxed_current`), only the nodes whose springs reached
+                    // a new largest crush or shear are out of balance there, and their chains are
+                    // all a Newton step moves. From the loaded shape the whole dent had to spring
+                    // back: 237 relaxation Newton iterations instead of 184 in the example's impact,
+                    // 368 instead of 272 in its run-out. The relaxed shape is the same to the
+                    // solve's tolerance (the example's delta-V to the printed 1e-6 km/h).
                     sp.solve(&self.zeros[..v.u.len()], &mut v.u_rel, &mut ws[i]);
                     v.relaxed_current = true;
                 }
