@@ -162,3 +162,26 @@ fn delta_v_converges_in_time_step_and_node_count() {
         assert!(d_n < 1.0, "vehicle {i}: delta-V changes by {d_n} km/h from 50 to 100 nodes");
     }
 }
+
+/// Every force solve ends with the links closed and the contours balanced, in the impact (at the
+/// example's 5 ms, where each loading step brings new intrusions and the soft first update is cut
+/// short after `forces::SOFT_NEWTON` iterations, and at 1 ms) and in the run-out's long sliding
+/// contact (mu 0.8).
+#[test]
+fn every_force_solve_converges() {
+    for (dt, mu) in [(5.0, 0.0), (1.0, 0.0), (5.0, 0.8)] {
+        let mut s = oblique_example();
+        s.solver.as_mut().expect("solver").time_step_ms = Some(dt);
+        s.environment.road_friction = mu;
+        let r = run(&s);
+        let d = &r.diagnostics;
+        assert!(d.contact_steps > 10, "dt {dt} mu {mu}: {} contact steps", d.contact_steps);
+        assert_eq!(d.unconverged_steps, 0, "dt {dt} mu {mu}");
+        assert!(
+            d.max_closure_residual_m <= r.settings.closure_tolerance_m,
+            "dt {dt} mu {mu}: closure residual {} against {}",
+            d.max_closure_residual_m,
+            r.settings.closure_tolerance_m
+        );
+    }
+}

@@ -52,6 +52,15 @@ const NEWTON_TOLERANCE: f64 = 1e-7;
 /// update to fewer solves, 10 % fewer Newton iterations over the 54 cases of `examples/sweep`
 /// (6 % in the example impact, 15 % in its run-out); 1e6 gained no more, 1e7 lost.
 const PENALTY_RATIO: [f64; 2] = [1e2, 1e5];
+/// Newton iterations the soft first update of a solve with new intrusions may take. That update
+/// only brings the multipliers near the contact forces for the stiff ones, which converge to the
+/// tolerance whatever it leaves (the closure and balance checks are theirs). Run to convergence it
+/// took 15–20 iterations per loading step of the example impact, most of them crossing spring and
+/// rod kinks on the way to a balance that the next update moves again. Stopped after 6, the
+/// example's impact took 288 Newton iterations instead of 324, its run-out 845 instead of 897,
+/// the 54 cases of `examples/sweep` 60,797 instead of 64,132 (3 took 328, 4 to 9 took 281–299;
+/// the stiff updates then do the soft one's work).
+const SOFT_NEWTON: usize = 6;
 
 /// One vehicle's share of a force solve.
 pub struct VehicleSolve<'m> {
@@ -250,7 +259,9 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
         out.iterations = update + 1;
         kappa = PENALTY_RATIO[(update + first).min(1)] * k_node;
         predict = true;
-        for _ in 0..MAX_NEWTON {
+        let soft = update + first == 0;
+        let mut balanced = false;
+        for _ in 0..if soft { SOFT_NEWTON } else { MAX_NEWTON } {
             out.newton += 1;
             closure(veh, &mut clo);
             for l in 0..nl {
@@ -297,6 +308,7 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                 scale = scale.max(floor / NEWTON_TOLERANCE);
             }
             if gmax <= NEWTON_TOLERANCE * scale {
+                balanced = true;
                 break;
             }
             // The solve starts from the last step's loaded shape, and a few nanometres of
@@ -497,7 +509,8 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
         out.residual_m = viol;
         out.forces.copy_from_slice(&force);
         lambda.copy_from_slice(&force);
-        if viol <= tol {
+        // A soft update cut short closes the links but may leave the contours out of balance.
+        if viol <= tol && (balanced || !soft) {
             out.converged = true;
             break;
         }
