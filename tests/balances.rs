@@ -166,8 +166,8 @@ fn delta_v_converges_in_time_step_and_node_count() {
 /// Every force solve ends converged, with the links closed to the closure tolerance, in the impact
 /// (at the example's 5 ms, where each loading step brings new intrusions and the soft first update
 /// is cut short after `forces::SOFT_NEWTON` iterations, and at 1 ms) and in the run-out's long
-/// sliding contact (mu 0.8). (Convergence is the solver's own flag: a stiff update that stops on a
-/// vanishing step rather than on the balance tolerance also counts, as it did before the cap.)
+/// sliding contact (mu 0.8). (Convergence is the solver's own flag: an update sets it only when its
+/// Newton iterations met the balance tolerance and the links are closed.)
 #[test]
 fn every_force_solve_converges() {
     for (dt, mu) in [(5.0, 0.0), (1.0, 0.0), (5.0, 0.8)] {

@@ -35,11 +35,12 @@ fn main() {
                     let r = last.expect("one run");
                     let d = serde_json::to_value(&r.diagnostics).expect("json");
                     println!(
-                        "A {va} km/h, B {vb} km/h at {hb} deg, mu {mu}: {best:.2} ms, steps {}, contact steps {}, Newton {}, line search {}, rest at {}",
+                        "A {va} km/h, B {vb} km/h at {hb} deg, mu {mu}: {best:.2} ms, steps {}, contact steps {}, Newton {}, line search {}, unconverged {}, rest at {}",
                         d["steps"],
                         d["contact_steps"],
                         d["newton_iterations"],
                         d["line_search_evaluations"],
+                        d["unconverged_steps"],
                         r.vehicles[0].rest.as_ref().map_or("none (max_time_s)".into(), |x| format!("{:.3} s", x.t_s)),
                     );
                 }

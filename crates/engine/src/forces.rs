@@ -509,8 +509,9 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
         out.residual_m = viol;
         out.forces.copy_from_slice(&force);
         lambda.copy_from_slice(&force);
-        // A soft update cut short closes the links but may leave the contours out of balance.
-        if viol <= tol && (balanced || !soft) {
+        // Closed links are not enough: an update that stopped on a vanishing step or slope, or a
+        // soft one cut short, may leave the contours out of balance, and the next update goes on.
+        if viol <= tol && balanced {
             out.converged = true;
             break;
         }
