@@ -113,6 +113,42 @@ where
     }
 }
 
+/// Clicks `button` from inside the page and returns the milliseconds to two frames: the first
+/// that shows a new results table (the run's results on screen), and the first after the Results
+/// tab's label has changed too (the case read again, its runs list up to date). Timed with
+/// `performance.now()` in the page: timed from here, WebDriver's round trips and the 100 ms steps
+/// of [`wait_for`]'s polling were in the figure (a demo run read 186–330 ms).
+async fn run_and_time(c: &Client, button: &str) -> Result<(f64, f64), E> {
+    let script = r#"
+        const button = document.querySelector(arguments[0]);
+        const table = () => document.querySelector('#results-table');
+        const label = () => document.querySelector('#tab-results')?.textContent;
+        const [tableBefore, labelBefore] = [table(), label()];
+        return new Promise((resolve, reject) => {
+            const t0 = performance.now();
+            let shown = null;
+            button.click();
+            const tick = () => {
+                const now = performance.now();
+                const fresh = table() !== null && table() !== tableBefore;
+                if (fresh && shown === null) shown = now - t0;
+                if (fresh && label() !== labelBefore) {
+                    resolve([shown, now - t0]);
+                } else if (now - t0 > 30000) {
+                    reject(new Error('no new results within 30 s'));
+                } else {
+                    requestAnimationFrame(tick);
+                }
+            };
+            requestAnimationFrame(tick);
+        });"#;
+    let v = c.execute(script, vec![button.into()]).await?;
+    match (v[0].as_f64(), v[1].as_f64()) {
+        (Some(shown), Some(settled)) => Ok((shown, settled)),
+        _ => Err(format!("the page's timing was {v}").into()),
+    }
+}
+
 /// Saves the screen as `target/e2e-screens/<name>.png` and fails if it is blank: fewer than 8
 /// distinct colours, or nearly every pixel one colour. The X display is captured with ImageMagick's
 /// `import`, because WebKitWebDriver's own screenshot command never returns under Xvfb here.
@@ -233,14 +269,9 @@ async fn walk(c: &Client, tmp: &Path) -> Result<(), E> {
     // Running the demo case again: the time from Run to its results on screen.
     click(c, "#tab-scene").await?;
     let before = find(c, "#tab-results").await?.text().await?;
-    let t = Instant::now();
-    click(c, "#run-button").await?;
-    wait_for("the demo run's results", || async {
-        Ok(find(c, "#tab-results").await?.text().await? != before
-            && c.find(Locator::Css("#results-table")).await.is_ok())
-    })
-    .await?;
-    println!("demo case: Run to results on screen {:.0} ms", t.elapsed().as_secs_f64() * 1000.0);
+    let (shown, settled) = run_and_time(c, "#run-button").await?;
+    assert_ne!(find(c, "#tab-results").await?.text().await?, before, "the Results tab did not change");
+    println!("demo case: Run to results on screen {shown:.0} ms (case view updated {settled:.0} ms)");
 
     // A new case.
     click(c, "#nav-cases").await?;
@@ -293,10 +324,9 @@ async fn walk(c: &Client, tmp: &Path) -> Result<(), E> {
     screenshot(c, "06-scene").await?;
 
     // Run, and read the results table.
-    let t = Instant::now();
-    click(c, "#run-button").await?;
+    let (shown, settled) = run_and_time(c, "#run-button").await?;
     find(c, "#results-table").await?;
-    println!("Run to results on screen: {:.0} ms (this scenario)", t.elapsed().as_secs_f64() * 1000.0);
+    println!("Run to results on screen: {shown:.0} ms (this scenario; case view updated {settled:.0} ms)");
     click(c, "#tab-scene").await?;
     let progress =
         c.execute("return document.querySelector('#run-progress').value;", vec![]).await?.as_f64().unwrap_or(0.0);
