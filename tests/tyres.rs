@@ -4,6 +4,7 @@ mod common;
 
 use common::*;
 use recontour_engine::scenario::{WheelId, WheelSetting};
+use recontour_engine::sim::REST_SPEED_MPS;
 use recontour_engine::{NoObserver, RunOptions, simulate};
 
 fn single(speed_kmh: f64, wheels: Vec<WheelSetting>, mu: f64) -> recontour_engine::Scenario {
@@ -88,3 +89,44 @@ fn free_rolling_at_constant_steer_follows_the_kinematic_radius() {
     println!("turning radius {radius:.3} m vs {exact:.3} m ({:+.3} %)", 100.0 * (radius / exact - 1.0));
     assert!((radius / exact - 1.0).abs() < 0.02, "radius {radius} m vs {exact} m");
 }
+
+/// A sample of the Monte Carlo example (A 55.7 km/h and 1413 kg, B 36.5 km/h at 148.9 deg, road
+/// friction 0.744) in which the cars end pressed together: they slide on in contact for about 5 s
+/// and then crawl at a few millimetres per second, the regularised tyre forces fading with the
+/// speed while the contact's elastic push fades with the distance. They used to crawl for another
+/// 2.5 s of contact steps (rest at 8.40 s, both speeds under 1 mm/s for the last second) until
+/// round-off parted them; now they come to rest in contact once both are below the rest speeds.
+#[test]
+fn cars_pressed_together_come_to_rest_in_contact_once_both_are_below_the_rest_speeds() {
+    let mut s = oblique_example();
+    s.vehicles[0].velocity.speed_kmh = 55.74189241697994;
+    s.vehicles[1].velocity.speed_kmh = 36.47849318027134;
+    s.vehicles[1].position.heading_deg = 148.92343282604443;
+    s.environment.road_friction = 0.7436950448153873;
+    s.vehicles[0].vehicle.as_mut().expect("inline vehicle").mass_kg = 1413.0705864337845;
+    let r = simulate(&s, &RunOptions { history: true }, &mut NoObserver).expect("runs");
+    let (ra, rb) = (r.vehicles[0].rest.as_ref().expect("A rests"), r.vehicles[1].rest.as_ref().expect("B rests"));
+    assert_eq!(ra.t_s, rb.t_s, "they stop together");
+    assert!(
+        r.diagnostics.warnings.iter().any(|w| w.starts_with("A and B came to rest in contact")),
+        "{:?}",
+        r.diagnostics.warnings
+    );
+    // The first step after which both are below the rest speed, and still in contact (the
+    // contact episode is open until the rest).
+    let h = r.history.as_ref().expect("history");
+    let slow = REST_KMH;
+    let first = (0..h.t_s.len())
+        .find(|&k| h.vehicles.iter().all(|v| v.speed_kmh[k] < slow))
+        .map(|k| h.t_s[k])
+        .expect("both slow down");
+    println!("both below {slow} km/h from t = {first:.3} s; rest at {:.3} s", ra.t_s);
+    assert!(ra.t_s <= first + 0.1, "rest at {} s, both below the rest speed from {first} s", ra.t_s);
+    let last = r.impacts.last().expect("impacts");
+    assert!((last.end_s - ra.t_s).abs() < 1e-12, "the last contact lasts until the rest");
+    // The balances still close: the kinetic energy left at the rest goes to the tyres.
+    assert!(r.balances.kinetic_final_j == 0.0);
+    assert!(r.balances.energy_residual_rel.abs() < 0.05, "{:?}", r.balances);
+}
+
+const REST_KMH: f64 = REST_SPEED_MPS * KMH;

@@ -26,6 +26,16 @@
 //! zero, and while a contact separates the step is cut to a tenth of the estimated unloading
 //! quarter period (from the unloading stiffness of the loaded springs and the effective mass at
 //! the impact centre). Everything else runs at the given `time_step_ms`.
+//!
+//! **Rest.** With tyres the run goes on until every vehicle is at rest: below [`REST_SPEED_MPS`]
+//! and [`REST_YAW_DEGS`] out of contact, static friction takes the last of the motion. Vehicles
+//! that end pressed together (or against an obstacle) come to rest together once every one in
+//! contact is below those speeds and its contact force is within its tyres' grip
+//! (`road_friction · m · g`); their final contours are the permanent shapes, as after the wrecks
+//! are parted, and the elastic energy still in the contact (under a force within the grip: 0.5 J
+//! in the sample below) is left in the energy residual. Without this the pair crawled on under the
+//! regularised tyre forces for seconds of contact steps: one Monte Carlo sample of the example
+//! came to rest 2.5 s later and 12 mm further, both cars under 1 mm/s for its last second.
 
 use crate::contact::{self, BodyView, Contact};
 use crate::contour::{Face, Zone};
@@ -353,7 +363,8 @@ fn simulate_once(s: &Scenario, opts: &RunOptions, obs: &mut dyn Observer) -> Res
 /// interlocked with high friction more (tests/interlocked.rs).
 const ENERGY_WARNING_REL: f64 = 0.05;
 
-/// A vehicle is at rest below this speed and yaw rate (out of contact, with tyres).
+/// A vehicle is at rest below this speed and yaw rate (with tyres; in contact only with forces
+/// its tyres can hold, see the module docs).
 pub const REST_SPEED_MPS: f64 = 0.05;
 pub const REST_YAW_DEGS: f64 = 0.5;
 /// Shortest step the step control will take, relative to `time_step_ms`.
@@ -532,19 +543,7 @@ impl Run<'_> {
         for (i, v) in st.vr.iter_mut().enumerate() {
             if v.loaded {
                 relaxed = true;
-                let sp = Springs { model: &models[i], branches: &v.branches };
-                if !v.relaxed_current {
-                    // Newton starts from the last relaxed shape (the undeformed one before the
-                    // first), not from the loaded shape: since the relaxed shape depends on the
-                    // spring laws only (see `relaxed_current`), only the nodes whose springs reached
-                    // a new largest crush or shear are out of balance there, and their chains are
-                    // all a Newton step moves. From the loaded shape the whole dent had to spring
-                    // back: 237 relaxation Newton iterations instead of 184 in the example's impact,
-                    // 368 instead of 272 in its run-out. The relaxed shape is the same to the
-                    // solve's tolerance (the example's delta-V to the printed 1e-6 km/h).
-                    sp.solve(&self.zeros[..v.u.len()], &mut v.u_rel, &mut ws[i]);
-                    v.relaxed_current = true;
-                }
+                self.relax(i, v, &mut ws[i]);
             }
         }
         // 3. Contacts between the relaxed outlines, once some bodies' reaches overlap: most steps
@@ -872,12 +871,7 @@ impl Run<'_> {
         // Vehicles that relaxed without new contact: the relaxed shape is their state now.
         for (i, v) in st.vr.iter_mut().enumerate() {
             if v.loaded && !rep.in_contact[i] {
-                let sp = Springs { model: &models[i], branches: &v.branches };
-                let energy = sp.spring_energy(&v.u_rel);
-                v.spring_work += energy - v.energy;
-                v.energy = energy;
-                v.u.copy_from_slice(&v.u_rel);
-                v.loaded = false;
+                adopt_relaxed(&models[i], v);
             }
         }
         for (i, v) in st.vr.iter_mut().enumerate() {
@@ -900,14 +894,7 @@ impl Run<'_> {
                 && v.vel.norm() < REST_SPEED_MPS
                 && v.omega.abs().to_degrees() < REST_YAW_DEGS
             {
-                // Static friction takes the last of the motion: account it as tyre impulse and work.
-                let (m, j) = (models[i].mass_kg, models[i].inertia_kgm2);
-                st.external_impulse -= v.vel * m;
-                st.external_ang_impulse -= m * cross(v.pos, v.vel) + j * v.omega;
-                st.tyre_work += 0.5 * m * v.vel.norm_squared() + 0.5 * j * v.omega * v.omega;
-                v.at_rest = true;
-                v.vel = V2::zeros();
-                v.omega = 0.0;
+                stop(v, &models[i], &mut st.external_impulse, &mut st.external_ang_impulse, &mut st.tyre_work);
             }
         }
         rep.tyre_force = tyre_force;
@@ -917,6 +904,47 @@ impl Run<'_> {
         rep.contacts = contacts;
         rep
     }
+
+    /// Brings `u_rel` to the contour's relaxed shape under its current spring laws, if it is not
+    /// already.
+    fn relax(&self, i: usize, v: &mut VehicleRun, ws: &mut Workspace) {
+        if !v.relaxed_current {
+            // Newton starts from the last relaxed shape (the undeformed one before the first),
+            // not from the loaded shape: since the relaxed shape depends on the spring laws only
+            // (see `relaxed_current`), only the nodes whose springs reached a new largest crush or
+            // shear are out of balance there, and their chains are all a Newton step moves. From
+            // the loaded shape the whole dent had to spring back: 237 relaxation Newton iterations
+            // instead of 184 in the example's impact, 368 instead of 272 in its run-out. The
+            // relaxed shape is the same to the solve's tolerance (the example's delta-V to the
+            // printed 1e-6 km/h).
+            let sp = Springs { model: &self.models[i], branches: &v.branches };
+            sp.solve(&self.zeros[..v.u.len()], &mut v.u_rel, ws);
+            v.relaxed_current = true;
+        }
+    }
+}
+
+/// A loaded contour out of contact takes its relaxed shape (`u_rel`, from [`Run::relax`]); the
+/// spring energy this returns leaves the spring work.
+fn adopt_relaxed(m: &VehicleModel, v: &mut VehicleRun) {
+    let sp = Springs { model: m, branches: &v.branches };
+    let energy = sp.spring_energy(&v.u_rel);
+    v.spring_work += energy - v.energy;
+    v.energy = energy;
+    v.u.copy_from_slice(&v.u_rel);
+    v.loaded = false;
+}
+
+/// Static friction takes the last of a vehicle's motion: it stops, and its momentum and kinetic
+/// energy are booked as tyre impulse and work.
+fn stop(v: &mut VehicleRun, model: &VehicleModel, impulse: &mut V2, ang_impulse: &mut f64, tyre_work: &mut f64) {
+    let (m, j) = (model.mass_kg, model.inertia_kgm2);
+    *impulse -= v.vel * m;
+    *ang_impulse -= m * cross(v.pos, v.vel) + j * v.omega;
+    *tyre_work += 0.5 * m * v.vel.norm_squared() + 0.5 * j * v.omega * v.omega;
+    v.at_rest = true;
+    v.vel = V2::zeros();
+    v.omega = 0.0;
 }
 
 /// A contact episode being recorded.
@@ -1117,6 +1145,7 @@ fn run(
     let mut dt_next = dt;
     let mut unloading_until = f64::NEG_INFINITY;
     let mut steps = 0usize;
+    let mut rest_in_contact = false;
     // The state before a step that may have to be repeated (kept for its buffers).
     let mut backup = st.clone();
     while st.t < setup.max_time - 0.5 * dt_min {
@@ -1331,6 +1360,30 @@ fn run(
             if settled && st.vr.iter().all(|v| v.at_rest) {
                 break;
             }
+            // Vehicles that end pressed together (or against an obstacle) crawl on under the
+            // regularised tyre forces, which fade with the speed, while the contact's elastic
+            // push fades with the distance: an exponential creep that took up to 10 s of contact
+            // steps to part them by round-off. When every vehicle in contact is below the rest
+            // speeds and its contact force is within its tyres' grip, they come to rest together.
+            if open_impact.is_some()
+                && st.vr.iter().zip(models).enumerate().all(|(i, (v, m))| {
+                    v.at_rest
+                        || rep.in_contact[i]
+                            && v.vel.norm() < REST_SPEED_MPS
+                            && v.omega.abs().to_degrees() < REST_YAW_DEGS
+                            && rep.force_on[i].norm() <= setup.road_mu * m.mass_kg * setup.gravity
+                })
+            {
+                for (i, v) in st.vr.iter_mut().enumerate().filter(|(_, v)| !v.at_rest) {
+                    // The wrecks are compared with photos after they were parted: the permanent shape.
+                    run.relax(i, v, &mut ws[i]);
+                    adopt_relaxed(&models[i], v);
+                    stop(v, &models[i], &mut st.external_impulse, &mut st.external_ang_impulse, &mut st.tyre_work);
+                    logs[i].rest_t = Some(t);
+                }
+                rest_in_contact = true;
+                break;
+            }
         } else if settled && !impacts.is_empty() {
             // Without tyre forces nothing changes after the bodies separate: stop at the impact's end.
             break;
@@ -1339,8 +1392,17 @@ fn run(
     let t = st.t;
     diag.steps = steps;
     if let Some(open) = open_impact.take() {
-        impacts.push(open.close(t, s, nv));
-        diag.warnings.push(format!("the bodies were still in contact when the run ended at t = {t:.3} s (max_time_s)"));
+        let summary = open.close(t, s, nv);
+        diag.warnings.push(if rest_in_contact {
+            format!(
+                "{} came to rest in contact at t = {t:.2} s (below the rest speeds, contact forces within the \
+                 tyres' grip); their final contours are the permanent shapes, without the contact's elastic part",
+                summary.bodies.join(" and ")
+            )
+        } else {
+            format!("the bodies were still in contact when the run ended at t = {t:.3} s (max_time_s)")
+        });
+        impacts.push(summary);
     }
     for (log, v) in logs.iter_mut().zip(&st.vr) {
         if let Some(mut ep) = log.open.take() {
