@@ -75,6 +75,20 @@ fn linear_momentum_is_conserved_without_tyres() {
     assert!(p.norm() / scale < 1e-9, "momentum change {} of {}", p.norm(), scale);
 }
 
+/// A car that starts at the origin of the scene and strikes a parked one off its axis: the
+/// angular momentum about the origin changes by the contact's torque, so the residual's scale must
+/// not be the (zero) moment of the initial momenta about the origin.
+#[test]
+fn the_angular_momentum_residual_is_small_when_the_striking_car_starts_at_the_origin() {
+    let car = box_body("car", 1400.0, 4.3, 1.75, 4.0e4, 6.0e5, 0.1, 0.5);
+    let a = placed("A", car.clone(), 0.0, 0.0, 0.0, 30.0);
+    let b = placed("B", car, 4.4, 1.0, 0.0, 0.0);
+    let r = run(&scenario("offset", vec![a, b], 1.0, 50, 0.5));
+    assert!(!r.impacts.is_empty());
+    println!("angular momentum residual {:.2e}", r.balances.angular_momentum_residual_rel);
+    assert!(r.balances.angular_momentum_residual_rel < 1e-2, "{:?}", r.balances);
+}
+
 #[test]
 fn energy_balance_closes_at_one_millisecond() {
     let mut s = oblique_example();

@@ -1122,11 +1122,14 @@ fn run(
     let p0 = momentum(&st.vr);
     let l0 = ang_momentum(&st.vr);
     let p_ref = st.vr.iter().zip(models).map(|(v, m)| m.mass_kg * v.vel.norm()).sum::<f64>().max(1e-9);
+    // The lever arm of a contact force reaches a vehicle's radius beyond its CG: with `|r|` alone
+    // the scale vanished when the only moving vehicle started at the origin, and a residual of
+    // 0.1 kg·m²/s read as 1e8.
     let l_ref = st
         .vr
         .iter()
         .zip(models)
-        .map(|(v, m)| m.mass_kg * v.pos.norm() * v.vel.norm() + m.inertia_kgm2 * v.omega.abs())
+        .map(|(v, m)| m.mass_kg * (v.pos.norm() + m.radius_m) * v.vel.norm() + m.inertia_kgm2 * v.omega.abs())
         .sum::<f64>()
         .max(1e-9);
     let mut mom_res: f64 = 0.0;
