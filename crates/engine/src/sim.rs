@@ -1365,9 +1365,10 @@ fn run(
             }
             // Vehicles that end pressed together (or against an obstacle) crawl on under the
             // regularised tyre forces, which fade with the speed, while the contact's elastic
-            // push fades with the distance: an exponential creep that took up to 10 s of contact
-            // steps to part them by round-off. When every vehicle in contact is below the rest
-            // speeds and its contact force is within its tyres' grip, they come to rest together.
+            // push fades with the distance: an exponential creep that took up to 4.9 s of contact
+            // steps (over 10,000 Monte Carlo samples of the example) to part them by round-off.
+            // When every vehicle in contact is below the rest speeds and its contact force is
+            // within its tyres' grip, they come to rest together.
             if open_impact.is_some()
                 && st.vr.iter().zip(models).enumerate().all(|(i, (v, m))| {
                     v.at_rest
