@@ -124,6 +124,15 @@ fn cars_pressed_together_come_to_rest_in_contact_once_both_are_below_the_rest_sp
     assert!(ra.t_s <= first + 0.1, "rest at {} s, both below the rest speed from {first} s", ra.t_s);
     let last = r.impacts.last().expect("impacts");
     assert!((last.end_s - ra.t_s).abs() < 1e-12, "the last contact lasts until the rest");
+    // The history ends where the result does: at rest, on the permanent shapes (not the loaded
+    // ones of the last contact step, a few millimetres away).
+    let frame = h.frames.last().expect("frames");
+    assert_eq!(frame.t_s, ra.t_s);
+    for (k, (v, vh)) in r.vehicles.iter().zip(&h.vehicles).enumerate() {
+        assert_eq!(frame.contours_m[k], v.contour_final_m, "last frame of {} is its final contour", v.id);
+        assert_eq!(vh.speed_kmh.last(), Some(&0.0));
+        assert_eq!(vh.yaw_rate_degs.last(), Some(&0.0));
+    }
     // The balances still close: the kinetic energy left at the rest goes to the tyres.
     assert!(r.balances.kinetic_final_j == 0.0);
     assert!(r.balances.energy_residual_rel.abs() < 0.05, "{:?}", r.balances);

@@ -232,6 +232,14 @@ fn branches(model: &VehicleModel, history: &[SpringHistory]) -> Vec<SpringBranch
         .collect()
 }
 
+/// Each vehicle's contour (anchors plus current displacements, vehicle frame) for a history frame.
+fn frame_contours(vr: &[VehicleRun], models: &[VehicleModel]) -> Vec<Vec<[f64; 2]>> {
+    vr.iter()
+        .zip(models)
+        .map(|(v, m)| to_pairs(&m.anchors.iter().zip(&v.u).map(|(a, u)| a + u).collect::<Vec<_>>()))
+        .collect()
+}
+
 fn to_pairs(p: &[V2]) -> Vec<[f64; 2]> {
     p.iter().map(|v| [v.x, v.y]).collect()
 }
@@ -1342,15 +1350,7 @@ fn run(
                 }
             }
             if any || rep.relaxed {
-                hs.frames.push(Frame {
-                    t_s: t,
-                    contours_m: st
-                        .vr
-                        .iter()
-                        .zip(models)
-                        .map(|(v, m)| to_pairs(&m.anchors.iter().zip(&v.u).map(|(a, u)| a + u).collect::<Vec<_>>()))
-                        .collect(),
-                });
+                hs.frames.push(Frame { t_s: t, contours_m: frame_contours(&st.vr, models) });
             }
         }
         let p = Progress { step: steps, t_s: t, max_time_s: setup.max_time, in_contact: any, step_check: false };
@@ -1384,6 +1384,26 @@ fn run(
                     adopt_relaxed(&models[i], v);
                     stop(v, &models[i], &mut st.external_impulse, &mut st.external_ang_impulse, &mut st.tyre_work);
                     logs[i].rest_t = Some(t);
+                    if let Some(hs) = hist.as_mut() {
+                        // The history's last sample shows the state the run ends in, as the
+                        // result does: at rest, on the permanent shapes.
+                        let vh = &mut hs.vehicles[i];
+                        for x in [vh.speed_kmh.last_mut(), vh.yaw_rate_degs.last_mut()].into_iter().flatten() {
+                            *x = 0.0;
+                        }
+                        for p in &mut vh.control_points {
+                            if let Some(x) = p.speed_kmh.last_mut() {
+                                *x = 0.0;
+                            }
+                        }
+                    }
+                }
+                if let Some(hs) = hist.as_mut() {
+                    let contours_m = frame_contours(&st.vr, models);
+                    match hs.frames.last_mut() {
+                        Some(f) if f.t_s == t => f.contours_m = contours_m,
+                        _ => hs.frames.push(Frame { t_s: t, contours_m }),
+                    }
                 }
                 rest_in_contact = true;
                 break;
