@@ -262,30 +262,36 @@ function RunResults({ view, caseNumber, onChanged }: { view: RunView; caseNumber
           </div>
           <div class="col-side">
             <h4>Control points</h4>
-            <table class="grid small">
-              <thead>
-                <tr>
-                  <th>Vehicle</th>
-                  <th>Point</th>
-                  <th class="num">Δv (km/h)</th>
-                  <th class="num">Peak (g)</th>
-                  <th class="num">Mean (g)</th>
-                </tr>
-              </thead>
-              <tbody>
-                {r.vehicles.flatMap((v) =>
-                  v.control_points.map((c) => (
-                    <tr>
-                      <td>{v.id}</td>
-                      <td>{c.name}</td>
-                      <td class="num">{fixed1(c.delta_v_kmh)}</td>
-                      <td class="num">{fixed1(c.peak_accel_g)}</td>
-                      <td class="num">{fixed1(c.mean_accel_g)}</td>
-                    </tr>
-                  )),
-                )}
-              </tbody>
-            </table>
+            {r.vehicles.every((v) => v.control_points.length === 0) ? (
+              <p class="hint">
+                None in this scenario (a vehicle's <code>control_points</code> give Δv and accelerations at seats or sensors).
+              </p>
+            ) : (
+              <table class="grid small">
+                <thead>
+                  <tr>
+                    <th>Vehicle</th>
+                    <th>Point</th>
+                    <th class="num">Δv (km/h)</th>
+                    <th class="num">Peak (g)</th>
+                    <th class="num">Mean (g)</th>
+                  </tr>
+                </thead>
+                <tbody>
+                  {r.vehicles.flatMap((v) =>
+                    v.control_points.map((c) => (
+                      <tr>
+                        <td>{v.id}</td>
+                        <td>{c.name}</td>
+                        <td class="num">{fixed1(c.delta_v_kmh)}</td>
+                        <td class="num">{fixed1(c.peak_accel_g)}</td>
+                        <td class="num">{fixed1(c.mean_accel_g)}</td>
+                      </tr>
+                    )),
+                  )}
+                </tbody>
+              </table>
+            )}
             <details>
               <summary>Settings used</summary>
               <pre class="json">{JSON.stringify(r.settings, null, 2)}</pre>
