@@ -232,12 +232,10 @@ fn branches(model: &VehicleModel, history: &[SpringHistory]) -> Vec<SpringBranch
         .collect()
 }
 
-/// Each vehicle's contour (anchors plus current displacements, vehicle frame) for a history frame.
-fn frame_contours(vr: &[VehicleRun], models: &[VehicleModel]) -> Vec<Vec<[f64; 2]>> {
-    vr.iter()
-        .zip(models)
-        .map(|(v, m)| to_pairs(&m.anchors.iter().zip(&v.u).map(|(a, u)| a + u).collect::<Vec<_>>()))
-        .collect()
+/// A vehicle's contour in its own frame: anchors plus displacements. One expression for every
+/// contour the run reports (history frames, maximum intrusion, final), so they agree to the bit.
+fn deformed_contour(model: &VehicleModel, u: &[V2]) -> Vec<V2> {
+    model.anchors.iter().zip(u).map(|(a, u)| a + u).collect()
 }
 
 fn to_pairs(p: &[V2]) -> Vec<[f64; 2]> {
@@ -1237,7 +1235,7 @@ fn run(
                 if v.spring_work > ep.best_work {
                     ep.best_work = v.spring_work;
                     if log.episodes.is_empty() {
-                        log.contour_max = Some(models[i].anchors.iter().zip(&v.u).map(|(a, u)| a + u).collect());
+                        log.contour_max = Some(deformed_contour(&models[i], &v.u));
                     }
                 }
             } else if let Some(mut ep) = log.open.take() {
@@ -1317,6 +1315,32 @@ fn run(
         } else if let Some(open) = open_impact.take() {
             impacts.push(open.close(t, s, nv));
         }
+        // Vehicles that end pressed together (or against an obstacle) crawl on under the
+        // regularised tyre forces, which fade with the speed, while the contact's elastic
+        // push fades with the distance: an exponential creep that took up to 4.9 s of contact
+        // steps (over 10,000 Monte Carlo samples of the example) to part them by round-off.
+        // When every vehicle in contact is below the rest speeds and its contact force is
+        // within its tyres' grip, they come to rest together. The rule acts before the step's
+        // balances and history are recorded, so the history ends on the state the result reports.
+        if setup.road_mu > 0.0
+            && open_impact.is_some()
+            && st.vr.iter().zip(models).enumerate().all(|(i, (v, m))| {
+                v.at_rest
+                    || rep.in_contact[i]
+                        && v.vel.norm() < REST_SPEED_MPS
+                        && v.omega.abs().to_degrees() < REST_YAW_DEGS
+                        && rep.force_on[i].norm() <= setup.road_mu * m.mass_kg * setup.gravity
+            })
+        {
+            for (i, v) in st.vr.iter_mut().enumerate().filter(|(_, v)| !v.at_rest) {
+                // The wrecks are compared with photos after they were parted: the permanent shape.
+                run.relax(i, v, &mut ws[i]);
+                adopt_relaxed(&models[i], v);
+                stop(v, &models[i], &mut st.external_impulse, &mut st.external_ang_impulse, &mut st.tyre_work);
+                logs[i].rest_t = Some(t);
+            }
+            rest_in_contact = true;
+        }
         // Balances at every step.
         let dp = momentum(&st.vr) - p0 - st.external_impulse;
         mom_res = mom_res.max(dp.norm() / p_ref);
@@ -1350,62 +1374,23 @@ fn run(
                 }
             }
             if any || rep.relaxed {
-                hs.frames.push(Frame { t_s: t, contours_m: frame_contours(&st.vr, models) });
+                hs.frames.push(Frame {
+                    t_s: t,
+                    contours_m: st.vr.iter().zip(models).map(|(v, m)| to_pairs(&deformed_contour(m, &v.u))).collect(),
+                });
             }
         }
         let p = Progress { step: steps, t_s: t, max_time_s: setup.max_time, in_contact: any, step_check: false };
         if !obs.progress(&p) {
             return Err(SimError::Cancelled { t_s: t });
         }
+        if rest_in_contact {
+            break;
+        }
         let settled = open_impact.is_none() && !st.vr.iter().any(|v| v.loaded);
         if setup.road_mu > 0.0 {
             // Run-out: until every vehicle is at rest.
             if settled && st.vr.iter().all(|v| v.at_rest) {
-                break;
-            }
-            // Vehicles that end pressed together (or against an obstacle) crawl on under the
-            // regularised tyre forces, which fade with the speed, while the contact's elastic
-            // push fades with the distance: an exponential creep that took up to 4.9 s of contact
-            // steps (over 10,000 Monte Carlo samples of the example) to part them by round-off.
-            // When every vehicle in contact is below the rest speeds and its contact force is
-            // within its tyres' grip, they come to rest together.
-            if open_impact.is_some()
-                && st.vr.iter().zip(models).enumerate().all(|(i, (v, m))| {
-                    v.at_rest
-                        || rep.in_contact[i]
-                            && v.vel.norm() < REST_SPEED_MPS
-                            && v.omega.abs().to_degrees() < REST_YAW_DEGS
-                            && rep.force_on[i].norm() <= setup.road_mu * m.mass_kg * setup.gravity
-                })
-            {
-                for (i, v) in st.vr.iter_mut().enumerate().filter(|(_, v)| !v.at_rest) {
-                    // The wrecks are compared with photos after they were parted: the permanent shape.
-                    run.relax(i, v, &mut ws[i]);
-                    adopt_relaxed(&models[i], v);
-                    stop(v, &models[i], &mut st.external_impulse, &mut st.external_ang_impulse, &mut st.tyre_work);
-                    logs[i].rest_t = Some(t);
-                    if let Some(hs) = hist.as_mut() {
-                        // The history's last sample shows the state the run ends in, as the
-                        // result does: at rest, on the permanent shapes.
-                        let vh = &mut hs.vehicles[i];
-                        for x in [vh.speed_kmh.last_mut(), vh.yaw_rate_degs.last_mut()].into_iter().flatten() {
-                            *x = 0.0;
-                        }
-                        for p in &mut vh.control_points {
-                            if let Some(x) = p.speed_kmh.last_mut() {
-                                *x = 0.0;
-                            }
-                        }
-                    }
-                }
-                if let Some(hs) = hist.as_mut() {
-                    let contours_m = frame_contours(&st.vr, models);
-                    match hs.frames.last_mut() {
-                        Some(f) if f.t_s == t => f.contours_m = contours_m,
-                        _ => hs.frames.push(Frame { t_s: t, contours_m }),
-                    }
-                }
-                rest_in_contact = true;
                 break;
             }
         } else if settled && !impacts.is_empty() {
@@ -1591,7 +1576,7 @@ fn vehicle_result(
         None => (v.vel.norm(), v.vel.norm(), V2::zeros(), None, v.omega, v.omega, 0.0, 0.0, None, None),
     };
     let ed = v.spring_work;
-    let final_shape: Vec<V2> = m.anchors.iter().zip(&v.u).map(|(a, u)| a + u).collect();
+    let final_shape = deformed_contour(m, &v.u);
     let residual = m.node_normals.iter().zip(&v.u).map(|(n, u)| -n.dot(u)).fold(0.0, f64::max);
     let profile = crush_profile(m, &final_shape);
     VehicleResult {
