@@ -654,7 +654,7 @@ async fn uncertainty(c: &Client, tmp: &Path, result: &Value) -> Result<(), E> {
     .await;
     let text = find(c, "#study-progress-text").await?.text().await?;
     assert!(done.is_ok(), "the study's progress reads {text:?}, expected \"40 / 40 runs\"");
-    find(c, "#mc-scatter circle").await?;
+    find(c, "#mc-scatter circle.rest-dot").await?;
     c.execute("document.querySelector('#mc-results').scrollIntoView({block: 'start'});", vec![]).await?;
     screenshot(c, "14-montecarlo").await?;
 

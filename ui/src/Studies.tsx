@@ -10,11 +10,14 @@ import type { Stats } from './bindings/Stats';
 import type { StudyProgress } from './bindings/StudyProgress';
 import { shortTime } from './common';
 import { showError } from './errors';
-import { fitPoints, fitTemplate, histogramBars, montecarloTemplate } from './studies';
+import { colorOf, PlanView } from './draw';
+import type { Pt } from './geometry';
+import { fitTemplate, histogramBars, measuredRest, montecarloTemplate, restScatter } from './studies';
 import { type Quantity, quantities } from './specEditor';
 import { ParameterRows, UnknownRows } from './StudySpecs';
 
-const COLOURS = ['#1f5fbf', '#c0392b', '#1e8449', '#7d3c98'];
+/** Runs drawn in the scatter (the statistics use every run), as in the report. */
+const SCATTER_SAMPLES = 2000;
 
 export function UncertaintyTab({ detail, onChanged }: { detail: CaseDetail; onChanged: () => void }) {
   const number = detail.case.case_number;
@@ -27,7 +30,9 @@ export function UncertaintyTab({ detail, onChanged }: { detail: CaseDetail; onCh
   const [seed, setSeed] = useState('1');
   const [busy, setBusy] = useState<'mc' | 'fit' | null>(null);
   const [progress, setProgress] = useState<StudyProgress | null>(null);
-  const [mc, setMc] = useState<McResult | null>(null);
+  // A study's result with its scenario's measured rest positions (drawn in the scatter).
+  const [mc, setMc] = useState<{ r: McResult; measured: (Pt | null)[] } | null>(null);
+  const [measured, setMeasured] = useState<(Pt | null)[]>([]);
   const [fit, setFit] = useState<FitResult | null>(null);
   const [note, setNote] = useState('');
   const [offered, setOffered] = useState<Quantity[]>([]);
@@ -39,6 +44,7 @@ export function UncertaintyTab({ detail, onChanged }: { detail: CaseDetail; onCh
       .then((t) => {
         const s = JSON.parse(t);
         setOffered(quantities(s));
+        setMeasured(measuredRest(s));
         setMcSpec(montecarloTemplate(s));
         setFitSpec(fitTemplate(s));
       })
@@ -61,7 +67,7 @@ export function UncertaintyTab({ detail, onChanged }: { detail: CaseDetail; onCh
           return;
         }
         const st = await runMontecarlo(number, version.name, version.version, mcSpec, n, sd, setProgress);
-        setMc(st.result);
+        setMc({ r: st.result, measured });
         setNote(`Study ${st.run.uuid} recorded in the case (${st.run.duration_ms.toFixed(0)} ms).`);
       } else {
         const st = await runFit(number, version.name, version.version, fitSpec, setProgress);
@@ -79,7 +85,7 @@ export function UncertaintyTab({ detail, onChanged }: { detail: CaseDetail; onCh
   const open = async (uuid: string) => {
     try {
       const v = await getStudy(uuid);
-      if (v.kind === 'montecarlo') setMc(v.result);
+      if (v.kind === 'montecarlo') setMc({ r: v.result, measured: measuredRest(v.input.scenario) });
       else setFit(v.result);
     } catch (e) {
       showError(e);
@@ -116,7 +122,7 @@ export function UncertaintyTab({ detail, onChanged }: { detail: CaseDetail; onCh
         </p>
       )}
       {fit && <FitView r={fit} />}
-      {mc && <McView r={mc} />}
+      {mc && <McView r={mc.r} measured={mc.measured} />}
       <div class="cols">
         <div class="panel col-main">
           <div class="panel-head">
@@ -208,7 +214,7 @@ function pct(x: number | null) {
   return x === null ? '—' : `${(100 * x).toFixed(1)} %`;
 }
 
-function McView({ r }: { r: McResult }) {
+function McView({ r, measured }: { r: McResult; measured: (Pt | null)[] }) {
   const rows: [string, string, Stats | null, number, number][] = [];
   for (const v of r.vehicles) {
     rows.push([v.id, 'delta-V (km/h)', v.delta_v_kmh, 1, 1]);
@@ -256,7 +262,7 @@ function McView({ r }: { r: McResult }) {
             (v, j) =>
               v.delta_v_kmh && (
                 <figure class="study-fig">
-                  <HistogramSvg s={v.delta_v_kmh} colour={COLOURS[j % COLOURS.length]} />
+                  <HistogramSvg s={v.delta_v_kmh} colour={colorOf(j)} />
                   <figcaption>
                     delta-V of {v.id}: {v.delta_v_kmh.min.toFixed(1)}–{v.delta_v_kmh.max.toFixed(1)} km/h
                   </figcaption>
@@ -264,10 +270,7 @@ function McView({ r }: { r: McResult }) {
               ),
           )}
         </div>
-        <figure class="study-fig">
-          <ScatterSvg r={r} />
-          <figcaption>Rest positions (one dot per run)</figcaption>
-        </figure>
+        <RestScatter r={r} measured={measured} />
       </div>
       <ul class="hint">
         {r.vehicles.map((v) => (
@@ -284,42 +287,64 @@ function McView({ r }: { r: McResult }) {
 }
 
 function HistogramSvg({ s, colour }: { s: Stats; colour: string }) {
-  const [w, h] = [260, 90];
+  const [w, h, top] = [260, 90, 12];
   return (
-    <svg width={w} height={h + 14} class="histogram" role="img">
-      {histogramBars(s.histogram, w, h).map((b) => (
-        <rect x={b.x} y={b.y} width={b.w} height={b.h} fill={colour} opacity={0.75}>
-          <title>{b.count} runs</title>
-        </rect>
-      ))}
-      <line x1={0} y1={h} x2={w} y2={h} stroke="#888" />
-      <text x={0} y={h + 12} font-size="10">
-        {s.histogram.edges[0].toFixed(1)}
+    <svg width={w} height={top + h + 14} class="histogram" role="img">
+      <text x={0} y={9} font-size="10">
+        tallest bin: {Math.max(0, ...s.histogram.counts)} runs
       </text>
-      <text x={w} y={h + 12} font-size="10" text-anchor="end">
-        {s.histogram.edges[s.histogram.edges.length - 1].toFixed(1)}
-      </text>
+      <g transform={`translate(0 ${top})`}>
+        {histogramBars(s.histogram, w, h).map((b) => (
+          <rect x={b.x} y={b.y} width={b.w} height={b.h} fill={colour} opacity={0.75}>
+            <title>{b.count} runs</title>
+          </rect>
+        ))}
+        <line x1={0} y1={h} x2={w} y2={h} stroke="#888" />
+        <text x={0} y={h + 12} font-size="10">
+          {s.histogram.edges[0].toFixed(1)}
+        </text>
+        <text x={w} y={h + 12} font-size="10" text-anchor="end">
+          {s.histogram.edges[s.histogram.edges.length - 1].toFixed(1)}
+        </text>
+      </g>
     </svg>
   );
 }
 
-function ScatterSvg({ r }: { r: McResult }) {
-  const [w, h] = [300, 220];
-  const shown = r.samples.slice(0, 2000);
-  const pts: [number, number][] = [];
-  for (const s of shown) for (const v of s.vehicles) if (v.rest) pts.push([v.rest.x_m, v.rest.y_m]);
-  const { map } = fitPoints(pts, w, h);
+function RestScatter({ r, measured }: { r: McResult; measured: (Pt | null)[] }) {
+  const shown = r.samples.slice(0, SCATTER_SAMPLES);
+  const radius = r.spec.acceptance?.rest_distance_m ?? 1;
+  const sc = restScatter(shown, measured, radius);
   return (
-    <svg width={w} height={h} class="scatter" id="mc-scatter" role="img">
-      <rect x={0} y={0} width={w} height={h} fill="#fff" stroke="#ccd" />
-      {shown.flatMap((s) =>
-        s.vehicles.map((v, j) => {
-          if (!v.rest) return null;
-          const [x, y] = map([v.rest.x_m, v.rest.y_m]);
-          return <circle cx={x} cy={y} r={1.5} fill={COLOURS[j % COLOURS.length]} opacity={0.6} />;
-        }),
-      )}
-    </svg>
+    <figure class="study-fig">
+      <PlanView
+        id="mc-scatter"
+        width={420}
+        height={300}
+        extent={sc.extent}
+        legend={
+          <g class="legend" transform="translate(10 16)">
+            {r.vehicles.map((v, j) => (
+              <g transform={`translate(${j * 110} 0)`}>
+                <circle cx={4} cy={-4} r={4} fill={colorOf(j)} />
+                <text x={12}>{v.id}</text>
+              </g>
+            ))}
+          </g>
+        }
+      >
+        {sc.circles.map((c) => (
+          <circle class="measured-rest" cx={c.at[0]} cy={c.at[1]} r={c.radius_m} fill="none" stroke={colorOf(c.vehicle)} stroke-dasharray="5 3" vector-effect="non-scaling-stroke" />
+        ))}
+        {sc.dots.map((d) => (
+          <circle class="rest-dot" cx={d.at[0]} cy={d.at[1]} r={sc.dot_m} fill={colorOf(d.vehicle)} opacity={0.6} />
+        ))}
+      </PlanView>
+      <figcaption>
+        Rest positions of the centres of gravity in {shown.length} runs, one dot per run and vehicle, at true scale
+        {sc.circles.length > 0 ? `; dashed: the measured rest position and ${radius} m around it (the acceptance distance)` : ''}.
+      </figcaption>
+    </figure>
   );
 }
 

@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { fitPoints, fitTemplate, histogramBars, montecarloTemplate } from './studies';
+import { fitTemplate, histogramBars, measuredRest, montecarloTemplate, restScatter } from './studies';
 
 const scenario = {
   environment: { road_friction: 0.8 },
@@ -30,10 +30,22 @@ describe('plots', () => {
     expect(bars[1].x).toBeCloseTo(25);
     expect(bars[2].x + bars[2].w).toBeCloseTo(100);
   });
-  it('maps points uniformly with y up', () => {
-    const { map, scale } = fitPoints([[0, 0], [10, 5]], 220, 120, 10);
-    expect(scale).toBeCloseTo(20);
-    expect(map([0, 0])).toEqual([10, 110]);
-    expect(map([10, 5])).toEqual([210, 10]);
+  it('draws a dot per vehicle at rest and a circle per measured rest, all inside the extent', () => {
+    const samples = [
+      { vehicles: [{ rest: { x_m: 1, y_m: 2 } }, { rest: null }] },
+      { vehicles: [{ rest: { x_m: 3, y_m: 2 } }, { rest: { x_m: 10, y_m: -1 } }] },
+    ];
+    const m = measuredRest({ vehicles: [{ measured: { rest: { x_m: 2, y_m: 2 } } }, { measured: null }] });
+    expect(m).toEqual([[2, 2], null]);
+    const sc = restScatter(samples, m, 1.5);
+    expect(sc.dots).toEqual([
+      { at: [1, 2], vehicle: 0 },
+      { at: [3, 2], vehicle: 0 },
+      { at: [10, -1], vehicle: 1 },
+    ]);
+    expect(sc.circles).toEqual([{ at: [2, 2], vehicle: 0, radius_m: 1.5 }]);
+    // x from 0.5 (the circle) to 10, y from -1 to 3.5 (the circle), each with 0.5 m around.
+    expect(sc.extent).toEqual([[0, -1.5], [10.5, 4]]);
+    expect(sc.dot_m).toBeCloseTo(10.5 / 200, 12);
   });
 });

@@ -1,7 +1,8 @@
 // Pure helpers of the Uncertainty tab: starting specs built from a scenario, and the geometry of
-// the histogram and scatter plots. Tested with Vitest.
+// the histogram and the scatter of rest positions. Tested with Vitest.
 
 import type { Histogram } from './bindings/Histogram';
+import { bounds, type Pt } from './geometry';
 import { newParameter, newUnknown, quantities } from './specEditor';
 
 /** A Monte Carlo spec to start from: each moving vehicle's speed and the road friction, as new rows start. */
@@ -42,14 +43,21 @@ export function histogramBars(h: Histogram, width: number, height: number): Bar[
   });
 }
 
-/** A uniform map of points (metres, y up) into a `width × height` box (pixels, y down) with a margin. */
-export function fitPoints(points: [number, number][], width: number, height: number, margin = 10) {
-  if (points.length === 0) return { scale: 1, map: (p: [number, number]) => p };
-  const xs = points.map((p) => p[0]);
-  const ys = points.map((p) => p[1]);
-  const [x0, x1, y0, y1] = [Math.min(...xs), Math.max(...xs), Math.min(...ys), Math.max(...ys)];
-  const scale = Math.min((width - 2 * margin) / Math.max(x1 - x0, 0.5), (height - 2 * margin) / Math.max(y1 - y0, 0.5));
-  const cx = (x0 + x1) / 2;
-  const cy = (y0 + y1) / 2;
-  return { scale, map: (p: [number, number]): [number, number] => [width / 2 + (p[0] - cx) * scale, height / 2 - (p[1] - cy) * scale] };
+/** Each vehicle's measured rest position (x, y in metres) from a scenario, or null where none was measured. */
+export function measuredRest(s: { vehicles: { measured?: { rest?: { x_m: number; y_m: number } | null } | null }[] }): (Pt | null)[] {
+  return s.vehicles.map((v) => (v.measured?.rest ? [v.measured.rest.x_m, v.measured.rest.y_m] : null));
+}
+
+/** What the scatter of rest positions draws, in metres (y up): one dot per run and vehicle that came to rest, and
+ * each measured rest position with its acceptance circle. The extent holds them all with half a metre around,
+ * so that a tight cluster still shows the grid and a readable scale; dots scale with it. */
+export function restScatter(samples: { vehicles: { rest?: { x_m: number; y_m: number } | null }[] }[], measured: (Pt | null)[], radius_m: number) {
+  const dots: { at: Pt; vehicle: number }[] = [];
+  for (const s of samples) s.vehicles.forEach((v, j) => v.rest && dots.push({ at: [v.rest.x_m, v.rest.y_m], vehicle: j }));
+  const circles = measured.flatMap((m, j) => (m ? [{ at: m, vehicle: j, radius_m }] : []));
+  const extent: Pt[] = [...dots.map((d) => d.at), ...circles.flatMap((c) => [[c.at[0] - radius_m, c.at[1] - radius_m], [c.at[0] + radius_m, c.at[1] + radius_m]] as Pt[])];
+  const b = bounds(extent.length ? extent : [[0, 0]]);
+  const pad: Pt[] = [[b.minX - 0.5, b.minY - 0.5], [b.maxX + 0.5, b.maxY + 0.5]];
+  const dot_m = Math.max(b.maxX - b.minX + 1, b.maxY - b.minY + 1) / 200;
+  return { dots, circles, extent: pad, dot_m };
 }
