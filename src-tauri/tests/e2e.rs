@@ -266,8 +266,14 @@ async fn walk(c: &Client, tmp: &Path) -> Result<(), E> {
     assert!(v.parse::<f64>().unwrap_or(0.0) > 0.0, "the slider stayed at {v}");
     screenshot(c, "03-demo-results").await?;
 
-    // Running the demo case again: the time from Run to its results on screen.
+    // Running the demo case again: the time from Run to its results on screen. First a measured
+    // rest position for the Fiorino (near where it stops, `MEASURED_REST`), which the Monte Carlo
+    // study below draws and counts samples within.
     click(c, "#tab-scene").await?;
+    let panel = r#"div[data-vehicle-panel="fiorino"]"#;
+    for (name, value) in ["rest_x_m", "rest_y_m", "rest_heading_deg"].iter().zip(MEASURED_REST) {
+        type_into(c, &format!("{panel} input[name={name}]"), &value.to_string()).await?;
+    }
     let before = find(c, "#tab-results").await?.text().await?;
     let (shown, settled) = run_and_time(c, "#run-button").await?;
     assert_ne!(find(c, "#tab-results").await?.text().await?, before, "the Results tab did not change");
@@ -596,6 +602,11 @@ async fn set_text(c: &Client, css: &str, text: &str) -> Result<(), E> {
     Ok(())
 }
 
+/// The Fiorino's rest position (x, y in metres, heading in degrees) typed into the demo case: 0.8 to
+/// 1 m from where the Monte Carlo samples stop, so that some fall within the acceptance distance
+/// (1 m by default) and some do not.
+const MEASURED_REST: [f64; 3] = [-2.55, 0.0, 0.0];
+
 /// The demo case's Uncertainty tab: a Monte Carlo study from the starting spec (its p50 against
 /// `recontour montecarlo` with the same spec and seed), then a fit of the Fiorino's speed to its
 /// own delta-V from a start 15 km/h off; both recorded in the case.
@@ -635,9 +646,17 @@ async fn uncertainty(c: &Client, tmp: &Path, result: &Value) -> Result<(), E> {
     let spec_file = tmp.join("mc-spec.json");
     std::fs::write(&spec_file, &spec)?;
     let out = tmp.join("mc.json");
+    // The demo case's scenario as the app has it: the example with the typed rest position.
+    let mut scenario: Value = serde_json::from_str(&std::fs::read_to_string(
+        repo().join("examples/scenarios/paper-rear-end-fiorino-a4.json"),
+    )?)?;
+    let [x, y, h] = MEASURED_REST;
+    scenario["vehicles"][0]["measured"] = json!({ "rest": { "x_m": x, "y_m": y, "heading_deg": h } });
+    let scenario_file = tmp.join("mc-scenario.json");
+    std::fs::write(&scenario_file, scenario.to_string())?;
     let status = Command::new(env_path("RECONTOUR_CLI"))
         .arg("montecarlo")
-        .arg(repo().join("examples/scenarios/paper-rear-end-fiorino-a4.json"))
+        .arg(&scenario_file)
         .args(["--spec"])
         .arg(&spec_file)
         .args(["-n", "40", "--seed", "11", "--out"])
@@ -655,6 +674,13 @@ async fn uncertainty(c: &Client, tmp: &Path, result: &Value) -> Result<(), E> {
     let text = find(c, "#study-progress-text").await?.text().await?;
     assert!(done.is_ok(), "the study's progress reads {text:?}, expected \"40 / 40 runs\"");
     find(c, "#mc-scatter circle.rest-dot").await?;
+    // The measured rest position is drawn, and the fraction within it is the command line's.
+    find(c, "#mc-scatter circle.measured-rest").await?;
+    let within = cli["vehicles"][0]["within_rest_fraction"].as_f64().ok_or("within_rest_fraction")?;
+    assert!(within > 0.0 && within < 1.0, "the measured rest should split the samples, {within} are within");
+    let line = find(c, r#"#mc-results li[data-vehicle="fiorino"]"#).await?.text().await?;
+    let expected = format!("within the measured rest position in {:.1} %", 100.0 * within);
+    assert!(line.contains(&expected), "the app says {line:?}, the command line {expected:?}");
     c.execute("document.querySelector('#mc-results').scrollIntoView({block: 'start'});", vec![]).await?;
     screenshot(c, "14-montecarlo").await?;
 

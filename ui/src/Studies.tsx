@@ -274,7 +274,7 @@ function McView({ r, measured }: { r: McResult; measured: (Pt | null)[] }) {
       </div>
       <ul class="hint">
         {r.vehicles.map((v) => (
-          <li>
+          <li data-vehicle={v.id}>
             {v.id}: {v.within_rest_fraction === null ? 'no rest position measured' : `within the measured rest position in ${pct(v.within_rest_fraction)}`};{' '}
             {v.within_crush_fraction === null ? 'no crush measured' : `within the measured crush in ${pct(v.within_crush_fraction)}`}
             {v.not_at_rest > 0 ? `; still moving at the end of ${v.not_at_rest} runs` : ''}
