@@ -265,6 +265,18 @@ async fn walk(c: &Client, tmp: &Path) -> Result<(), E> {
     let v: String = find(c, "#anim-slider").await?.prop("value").await?.unwrap_or_default();
     assert!(v.parse::<f64>().unwrap_or(0.0) > 0.0, "the slider stayed at {v}");
     screenshot(c, "03-demo-results").await?;
+    // The animation runs on to rest: its last step is the history's last, where the cars stopped.
+    click(c, "#anim-play").await?;
+    let slider = find(c, "#anim-slider").await?;
+    c.execute(
+        "arguments[0].value = arguments[0].max; arguments[0].dispatchEvent(new Event('input', { bubbles: true }));",
+        vec![serde_json::to_value(&slider)?],
+    )
+    .await?;
+    let label = find(c, "#anim-step").await?.text().await?;
+    let last = slider.prop("max").await?.unwrap_or_default().parse::<usize>()? + 1;
+    assert!(label.starts_with(&format!("step {last} / {last}")), "the animation's last step reads {label:?}");
+    screenshot(c, "03b-demo-at-rest").await?;
 
     // Running the demo case again: the time from Run to its results on screen. First a measured
     // rest position for the Fiorino (near where it stops, `MEASURED_REST`), which the Monte Carlo

@@ -8,6 +8,7 @@ import type { SimResult } from './bindings/SimResult';
 import type { VehicleResult } from './bindings/VehicleResult';
 import { Section, shortTime } from './common';
 import { COLORS, Contour, Grid, PlanView, ScaleAndAxes, VehicleShape, poseTransform, worldTransform } from './draw';
+import { frameOfStep, stepAt } from './animation';
 import { attempt } from './errors';
 import { bounds, fitView, vehicleToWorld, type Pt } from './geometry';
 import { TimePlot, type Series } from './Plot';
@@ -386,18 +387,6 @@ function ImpulsePanel({ view, caseNumber, onChanged }: { view: RunView; caseNumb
   );
 }
 
-function nearestIndex(t: number[], x: number): number {
-  let lo = 0;
-  let hi = t.length - 1;
-  while (lo < hi) {
-    const mid = (lo + hi) >> 1;
-    if (t[mid] < x) lo = mid + 1;
-    else hi = mid;
-  }
-  if (lo > 0 && Math.abs(t[lo - 1] - x) < Math.abs(t[lo] - x)) return lo - 1;
-  return lo;
-}
-
 const ANIM_W = 900;
 const ANIM_H = 480;
 
@@ -409,7 +398,8 @@ function Animation({ view }: { view: RunView }) {
   const [speed, setSpeed] = useState(0.1);
   const rafRef = useRef(0);
 
-  const stepOf = useMemo(() => frames.map((f) => (h ? nearestIndex(h.t_s, f.t_s) : 0)), [view]);
+  const times = h?.t_s ?? [];
+  const frameOf = useMemo(() => frameOfStep(times, frames.map((f) => f.t_s)), [view]);
   const box = useMemo(() => {
     const pts: Pt[] = [];
     if (h) {
@@ -429,16 +419,14 @@ function Animation({ view }: { view: RunView }) {
   const pv = fitView(box, w, ANIM_H, 20);
 
   useEffect(() => {
-    if (!playing || frames.length === 0) return;
-    const first = k >= frames.length - 1 ? 0 : k;
-    const t0 = frames[first].t_s;
+    if (!playing || times.length === 0) return;
+    const first = k >= times.length - 1 ? 0 : k;
+    const t0 = times[first];
     const start = performance.now();
     const tick = (now: number) => {
-      const t = t0 + ((now - start) / 1000) * speed;
-      let idx = first;
-      while (idx < frames.length - 1 && frames[idx + 1].t_s <= t) idx++;
+      const idx = stepAt(times, t0 + ((now - start) / 1000) * speed);
       setK(idx);
-      if (idx >= frames.length - 1) {
+      if (idx >= times.length - 1) {
         setPlaying(false);
         return;
       }
@@ -448,9 +436,11 @@ function Animation({ view }: { view: RunView }) {
     return () => cancelAnimationFrame(rafRef.current);
   }, [playing, speed]);
 
-  if (!h || frames.length === 0) return <p class="hint">This run has no deformation frames (the bodies never touched, or no history was recorded).</p>;
-  const f = frames[Math.min(k, frames.length - 1)];
-  const step = stepOf[Math.min(k, frames.length - 1)];
+  if (!h || times.length === 0) return <p class="hint">This run has no history to animate.</p>;
+  const step = Math.min(k, times.length - 1);
+  const frame = frameOf[step];
+  // Before the first contact the contours are the undeformed ones.
+  const contours = frame < 0 ? view.result.vehicles.map((v) => v.contour_undeformed_m) : frames[frame].contours_m;
   const ids = view.result.vehicles.map((v) => v.id);
   const obstacles: Obstacle[] = view.scenario.obstacles ?? [];
   return (
@@ -463,7 +453,7 @@ function Animation({ view }: { view: RunView }) {
           id="anim-slider"
           type="range"
           min={0}
-          max={frames.length - 1}
+          max={times.length - 1}
           step={1}
           value={k}
           onInput={(e) => {
@@ -472,10 +462,11 @@ function Animation({ view }: { view: RunView }) {
           }}
         />
         <span id="anim-time" class="mono">
-          t = {f.t_s.toFixed(3)} s
+          t = {times[step].toFixed(3)} s
         </span>
-        <span class="hint">
-          frame {k + 1} / {frames.length}
+        <span class="hint" id="anim-step">
+          step {step + 1} / {times.length}
+          {frame < 0 ? ' · undeformed' : frames[frame].t_s === times[step] ? ' · contour of this step' : ` · contour of t = ${frames[frame].t_s.toFixed(3)} s`}
         </span>
         <label class="inline">
           speed
@@ -484,6 +475,7 @@ function Animation({ view }: { view: RunView }) {
             <option value="0.05">0.05×</option>
             <option value="0.1">0.1×</option>
             <option value="0.25">0.25×</option>
+            <option value="0.5">0.5×</option>
             <option value="1">1× (real time)</option>
           </select>
         </label>
@@ -513,7 +505,7 @@ function Animation({ view }: { view: RunView }) {
               </g>
             ) : null,
           )}
-          {f.contours_m.map((c, i) => {
+          {contours.map((c, i) => {
             const vh = h.vehicles[i];
             const pose = { x_m: vh.x_m[step], y_m: vh.y_m[step], heading_deg: vh.heading_deg[step] };
             return (
@@ -523,7 +515,7 @@ function Animation({ view }: { view: RunView }) {
             );
           })}
         </g>
-        {f.contours_m.map((_, i) => {
+        {contours.map((_, i) => {
           const vh = h.vehicles[i];
           const p = vehicleToWorld([0, 0], { x_m: vh.x_m[step], y_m: vh.y_m[step], heading_deg: 0 });
           const s = [pv.ox + p[0] * pv.scale, pv.oy - p[1] * pv.scale];
@@ -535,7 +527,11 @@ function Animation({ view }: { view: RunView }) {
         })}
         <ScaleAndAxes view={pv} w={w} h={ANIM_H} />
       </svg>
-      <p class="hint">Thin lines: paths of the centres of gravity over the whole run; dashed: computed rest positions (final contours).</p>
+      <p class="hint">
+        The whole run, step by step, from the start through the impact to rest. Contours change only while the vehicles are in contact (and as they
+        relax after it); between those steps each keeps its last shape. Thin lines: paths of the centres of gravity; dashed: computed rest positions
+        (final contours).
+      </p>
     </div>
   );
 }
