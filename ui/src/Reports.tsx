@@ -52,7 +52,6 @@ export function ReportsPanel({ detail, onChanged }: { detail: CaseDetail; onChan
         <table id="case-reports" class="grid small">
           <thead>
             <tr>
-              <th>Title</th>
               <th>Time</th>
               <th>Run</th>
               <th>SHA-256</th>
@@ -60,9 +59,15 @@ export function ReportsPanel({ detail, onChanged }: { detail: CaseDetail; onChan
             </tr>
           </thead>
           <tbody>
-            {detail.reports.map((r) => (
+            {detail.reports.map((r) => [
+              // The title carries the scenario's name, often a paragraph: a row of its own, two
+              // lines at most, the whole on hover.
+              <tr key={`${r.uuid}-title`} class="report-title">
+                <td colSpan={4}>
+                  <div title={r.title}>{r.title}</div>
+                </td>
+              </tr>,
               <tr key={r.uuid} data-report={r.uuid}>
-                <td>{r.title}</td>
                 <td>{shortTime(r.created_at)}</td>
                 <td class="mono">{r.run_uuid ? r.run_uuid.slice(0, 8) : '—'}</td>
                 <td class="mono small" title={r.pdf_sha256}>
@@ -76,8 +81,8 @@ export function ReportsPanel({ detail, onChanged }: { detail: CaseDetail; onChan
                     Save as…
                   </button>
                 </td>
-              </tr>
-            ))}
+              </tr>,
+            ])}
           </tbody>
         </table>
       )}
