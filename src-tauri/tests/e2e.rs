@@ -149,6 +149,20 @@ async fn run_and_time(c: &Client, button: &str) -> Result<(f64, f64), E> {
     }
 }
 
+/// Moves the Results tab's animation to its last step and checks that it is the history's last.
+async fn animation_to_end(c: &Client) -> Result<(), E> {
+    let slider = find(c, "#anim-slider").await?;
+    c.execute(
+        "arguments[0].value = arguments[0].max; arguments[0].dispatchEvent(new Event('input', { bubbles: true }));",
+        vec![serde_json::to_value(&slider)?],
+    )
+    .await?;
+    let label = find(c, "#anim-step").await?.text().await?;
+    let last = slider.prop("max").await?.unwrap_or_default().parse::<usize>()? + 1;
+    assert!(label.starts_with(&format!("step {last} / {last}")), "the animation's last step reads {label:?}");
+    Ok(())
+}
+
 /// Saves the screen as `target/e2e-screens/<name>.png` and fails if it is blank: fewer than 8
 /// distinct colours, or nearly every pixel one colour. The X display is captured with ImageMagick's
 /// `import`, because WebKitWebDriver's own screenshot command never returns under Xvfb here.
@@ -267,15 +281,7 @@ async fn walk(c: &Client, tmp: &Path) -> Result<(), E> {
     screenshot(c, "03-demo-results").await?;
     // The animation runs on to rest: its last step is the history's last, where the cars stopped.
     click(c, "#anim-play").await?;
-    let slider = find(c, "#anim-slider").await?;
-    c.execute(
-        "arguments[0].value = arguments[0].max; arguments[0].dispatchEvent(new Event('input', { bubbles: true }));",
-        vec![serde_json::to_value(&slider)?],
-    )
-    .await?;
-    let label = find(c, "#anim-step").await?.text().await?;
-    let last = slider.prop("max").await?.unwrap_or_default().parse::<usize>()? + 1;
-    assert!(label.starts_with(&format!("step {last} / {last}")), "the animation's last step reads {label:?}");
+    animation_to_end(c).await?;
     screenshot(c, "03b-demo-at-rest").await?;
 
     // Running the demo case again: the time from Run to its results on screen. First a measured
@@ -290,6 +296,11 @@ async fn walk(c: &Client, tmp: &Path) -> Result<(), E> {
     let (shown, settled) = run_and_time(c, "#run-button").await?;
     assert_ne!(find(c, "#tab-results").await?.text().await?, before, "the Results tab did not change");
     println!("demo case: Run to results on screen {shown:.0} ms (case view updated {settled:.0} ms)");
+    // The typed rest position is drawn in the animation, against the computed one.
+    find(c, "#anim-svg g.measured-rest path").await?;
+    animation_to_end(c).await?;
+    c.execute("document.querySelector('#anim-svg').scrollIntoView({block: 'center'});", vec![]).await?;
+    screenshot(c, "03c-demo-measured-rest").await?;
 
     // A new case.
     click(c, "#nav-cases").await?;

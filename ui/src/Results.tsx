@@ -10,7 +10,7 @@ import { Section, shortTime } from './common';
 import { COLORS, Contour, Grid, PlanView, ScaleAndAxes, VehicleShape, poseTransform, worldTransform } from './draw';
 import { frameOfStep, stepAt } from './animation';
 import { attempt } from './errors';
-import { bounds, fitView, vehicleToWorld, type Pt } from './geometry';
+import { bounds, fitView, pathOf, vehicleToWorld, type Pt } from './geometry';
 import { TimePlot, type Series } from './Plot';
 import { fixed1, fmt, jToKj } from './units';
 
@@ -399,9 +399,11 @@ function Animation({ view }: { view: RunView }) {
   const rafRef = useRef(0);
 
   const times = h?.t_s ?? [];
+  // Each vehicle's measured rest position, drawn against the computed one.
+  const measured = view.result.vehicles.map((v) => view.scenario.vehicles.find((sv) => sv.id === v.id)?.measured?.rest ?? null);
   const frameOf = useMemo(() => frameOfStep(times, frames.map((f) => f.t_s)), [view]);
   const box = useMemo(() => {
-    const pts: Pt[] = [];
+    const pts: Pt[] = measured.flatMap((m) => (m ? [[m.x_m, m.y_m] as Pt] : []));
     if (h) {
       h.vehicles.forEach((vh) => {
         for (let i = 0; i < vh.x_m.length; i += Math.max(1, Math.floor(vh.x_m.length / 200))) pts.push([vh.x_m[i], vh.y_m[i]]);
@@ -505,6 +507,14 @@ function Animation({ view }: { view: RunView }) {
               </g>
             ) : null,
           )}
+          {view.result.vehicles.map((v, i) => {
+            const m = measured[i];
+            return m ? (
+              <g class="measured-rest" transform={poseTransform(m.x_m, m.y_m, m.heading_deg)}>
+                <path d={pathOf(v.contour_final_m)} fill="none" stroke={COLORS[i % COLORS.length]} stroke-dasharray="1.5 3" stroke-width={1.4} vector-effect="non-scaling-stroke" />
+              </g>
+            ) : null;
+          })}
           {contours.map((c, i) => {
             const vh = h.vehicles[i];
             const pose = { x_m: vh.x_m[step], y_m: vh.y_m[step], heading_deg: vh.heading_deg[step] };
@@ -530,7 +540,7 @@ function Animation({ view }: { view: RunView }) {
       <p class="hint">
         The whole run, step by step, from the start through the impact to rest. Contours change only while the vehicles are in contact (and as they
         relax after it); between those steps each keeps its last shape. Thin lines: paths of the centres of gravity; dashed: computed rest positions
-        (final contours).
+        (final contours); dotted: measured rest positions, where the scenario has them.
       </p>
     </div>
   );
