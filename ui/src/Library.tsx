@@ -164,6 +164,7 @@ export function DrawingView({ drawing, id }: { drawing: VehicleDrawing; id: stri
       width={640}
       height={340}
       extent={drawing.outline_m as Pt[]}
+      legendHeight={14 * Math.ceil(zones.length / 4)}
       legend={
         <g class="legend" transform="translate(10 16)">
           {zones.map((z, i) => (
@@ -218,7 +219,7 @@ function VehicleData({ v }: { v: VehicleDef }) {
         {rows.map(([label, value, key]) => (
           <tr data-key={key}>
             <th>{label}</th>
-            <td class="num mono">{value}</td>
+            <td class="num mono nowrap">{value}</td>
             <td class="source">{['id', 'make', 'model', 'class'].includes(key) && !v.sources[key] ? '' : src(key)}</td>
           </tr>
         ))}

@@ -113,19 +113,22 @@ export function VehicleShape({ outline, wheels, color, fill = true, dashed = fal
   );
 }
 
-/** A fixed drawing of vehicle-frame geometry at true scale, fitted to the box. */
-export function PlanView({ id, width, height, children, extent, legend }: {
+/** A fixed drawing of vehicle-frame geometry at true scale, fitted to the box below the top
+ * `legendHeight` pixels, which a legend of several rows keeps for itself. */
+export function PlanView({ id, width, height, children, extent, legend, legendHeight = 0 }: {
   id?: string;
   width: number;
   height: number;
   children: ComponentChildren;
   extent: Pt[];
   legend?: ComponentChildren;
+  legendHeight?: number;
 }) {
   const b = bounds(extent.length ? extent : [[-2, -1], [2, 1]]);
   const margin = 40;
-  const scale = Math.min((width - 2 * margin) / Math.max(b.maxX - b.minX, 0.1), (height - 2 * margin) / Math.max(b.maxY - b.minY, 0.1));
-  const view: View = { scale, ox: width / 2 - ((b.minX + b.maxX) / 2) * scale, oy: height / 2 + ((b.minY + b.maxY) / 2) * scale };
+  const drawH = height - legendHeight;
+  const scale = Math.min((width - 2 * margin) / Math.max(b.maxX - b.minX, 0.1), (drawH - 2 * margin) / Math.max(b.maxY - b.minY, 0.1));
+  const view: View = { scale, ox: width / 2 - ((b.minX + b.maxX) / 2) * scale, oy: legendHeight + drawH / 2 + ((b.minY + b.maxY) / 2) * scale };
   return (
     <svg id={id} class="plan" width={width} height={height} viewBox={`0 0 ${width} ${height}`}>
       <g transform={worldTransform(view)}>
