@@ -95,11 +95,13 @@ fn legend(l: &mut Layout, a: [f32; 4], keys: &[Key]) {
     }
 }
 
-/// Tick spacing near `range / 5` from 1, 2, 5 × 10^k.
-fn tick(range: f64) -> f64 {
+/// Tick spacing near `range / 5` from 1, 2, 5 × 10^k; at least 1 for whole numbers (counts of
+/// runs in a histogram), where a tick at 0.5 would label a count that cannot occur.
+fn tick(range: f64, whole: bool) -> f64 {
     let raw = range.abs().max(1e-9) / 5.0;
     let p = 10f64.powf(raw.log10().floor());
-    [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * p).find(|t| *t >= raw).unwrap_or(10.0 * p)
+    let t = [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * p).find(|t| *t >= raw).unwrap_or(10.0 * p);
+    if whole { t.max(1.0) } else { t }
 }
 
 fn num(v: f64) -> String {
@@ -123,7 +125,8 @@ pub fn plot(l: &mut Layout, a: [f32; 4], series: &[(String, Vec<f64>, Vec<f64>)]
     }
     y0 = y0.min(0.0);
     y1 = y1.max(y0 + 1e-6);
-    let (tx, ty) = (tick(x1 - x0), tick(y1 - y0));
+    let whole = series.iter().flat_map(|s| s.2.iter()).filter(finite).all(|v| v.fract() == 0.0);
+    let (tx, ty) = (tick(x1 - x0, false), tick(y1 - y0, whole));
     let (y0, y1) = ((y0 / ty).floor() * ty, (y1 / ty).ceil() * ty);
     let x1 = x1.max(x0 + 1e-6);
     let mx = |x: f64| b[0] + ((x - x0) / (x1 - x0)) as f32 * b[2];
@@ -161,4 +164,18 @@ pub fn plot(l: &mut Layout, a: [f32; 4], series: &[(String, Vec<f64>, Vec<f64>)]
     }
     let la = [b[0] + b[2] * 0.55, a[1], b[2] * 0.45, a[3]];
     legend(l, la, &keys);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tick;
+
+    #[test]
+    fn ticks_are_round_and_counts_get_whole_ones() {
+        assert_eq!(tick(2.0, false), 0.5);
+        assert_eq!(tick(2.0, true), 1.0);
+        assert_eq!(tick(40.0, true), 10.0);
+        assert_eq!(tick(0.7, false), 0.2);
+        assert!((tick(0.03, false) - 0.01).abs() < 1e-15);
+    }
 }
