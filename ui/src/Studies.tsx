@@ -313,7 +313,7 @@ function HistogramSvg({ s, colour }: { s: Stats; colour: string }) {
 
 function RestScatter({ r, measured }: { r: McResult; measured: (Pt | null)[] }) {
   const shown = r.samples.slice(0, SCATTER_SAMPLES);
-  const radius = r.spec.acceptance?.rest_distance_m ?? 1;
+  const radius = r.spec.acceptance?.rest_distance_m ?? null;
   const sc = restScatter(shown, measured, radius);
   return (
     <figure class="study-fig">

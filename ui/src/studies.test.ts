@@ -47,5 +47,9 @@ describe('plots', () => {
     // x from 0.5 (the circle) to 10, y from -1 to 3.5 (the circle), each with 0.5 m around.
     expect(sc.extent).toEqual([[0, -1.5], [10.5, 4]]);
     expect(sc.dot_m).toBeCloseTo(10.5 / 200, 12);
+    // Without an acceptance distance there is no circle to draw; the extent holds the dots only.
+    const bare = restScatter(samples, m, null);
+    expect(bare.circles).toEqual([]);
+    expect(bare.extent).toEqual([[0.5, -1.5], [10.5, 2.5]]);
   });
 });

@@ -49,13 +49,14 @@ export function measuredRest(s: { vehicles: { measured?: { rest?: { x_m: number;
 }
 
 /** What the scatter of rest positions draws, in metres (y up): one dot per run and vehicle that came to rest, and
- * each measured rest position with its acceptance circle. The extent holds them all with half a metre around,
+ * each measured rest position with its acceptance circle. A result without its acceptance distance (the engine
+ * always states it; a hand-made file may not) draws no circles rather than one of a guessed size. The extent holds them all with half a metre around,
  * so that a tight cluster still shows the grid and a readable scale; dots scale with it. */
-export function restScatter(samples: { vehicles: { rest?: { x_m: number; y_m: number } | null }[] }[], measured: (Pt | null)[], radius_m: number) {
+export function restScatter(samples: { vehicles: { rest?: { x_m: number; y_m: number } | null }[] }[], measured: (Pt | null)[], radius_m: number | null) {
   const dots: { at: Pt; vehicle: number }[] = [];
   for (const s of samples) s.vehicles.forEach((v, j) => v.rest && dots.push({ at: [v.rest.x_m, v.rest.y_m], vehicle: j }));
-  const circles = measured.flatMap((m, j) => (m ? [{ at: m, vehicle: j, radius_m }] : []));
-  const extent: Pt[] = [...dots.map((d) => d.at), ...circles.flatMap((c) => [[c.at[0] - radius_m, c.at[1] - radius_m], [c.at[0] + radius_m, c.at[1] + radius_m]] as Pt[])];
+  const circles = radius_m == null ? [] : measured.flatMap((m, j) => (m ? [{ at: m, vehicle: j, radius_m }] : []));
+  const extent: Pt[] = [...dots.map((d) => d.at), ...circles.flatMap((c) => [[c.at[0] - c.radius_m, c.at[1] - c.radius_m], [c.at[0] + c.radius_m, c.at[1] + c.radius_m]] as Pt[])];
   const b = bounds(extent.length ? extent : [[0, 0]]);
   const pad: Pt[] = [[b.minX - 0.5, b.minY - 0.5], [b.maxX + 0.5, b.maxY + 0.5]];
   const dot_m = Math.max(b.maxX - b.minX + 1, b.maxY - b.minY + 1) / 200;

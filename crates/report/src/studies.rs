@@ -194,7 +194,9 @@ fn montecarlo(l: &mut Layout, uuid: &str, created: &str, r: &McResult, measured:
     // Scatter of rest positions, with the measured rest and its acceptance circle.
     let mut shapes = Vec::new();
     let mut keys: Vec<Key> = Vec::new();
-    let radius = a.and_then(|a| a.rest_distance_m).unwrap_or(1.0);
+    // The engine always states the acceptance distance; a result without it gets no circle
+    // rather than one of a guessed size.
+    let radius = a.and_then(|a| a.rest_distance_m);
     for (j, v) in r.vehicles.iter().enumerate() {
         let c = color(j);
         let mut any = false;
@@ -221,7 +223,7 @@ fn montecarlo(l: &mut Layout, uuid: &str, created: &str, r: &McResult, measured:
         if any {
             keys.push((c.clone(), false, format!("rest of {} (one cross per run)", v.id)));
         }
-        if let Some(m) = measured.get(j).copied().flatten() {
+        if let (Some(m), Some(radius)) = (measured.get(j).copied().flatten(), radius) {
             shapes.push(Shape {
                 points: (0..32)
                     .map(|k| {
