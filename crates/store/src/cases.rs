@@ -238,7 +238,7 @@ impl Store {
         let sql = format!(
             "SELECT coalesce(json_group_array(json_object('uuid', uuid, 'case_number', case_number, 'title', title, \
              'status', status, 'accident_date', accident_date, 'client', client, 'updated_at', updated_at, \
-             'vehicles', vehicles, 'photos', photos, 'runs', runs) ORDER BY updated_at DESC, case_number), '[]') FROM ({sql})"
+             'vehicles', vehicles, 'photos', photos, 'runs', runs)), '[]') FROM ({sql})"
         );
         let text: String = sqlx::query_scalar(sqlx::AssertSqlSafe(sql))
             .bind(like)
@@ -249,7 +249,14 @@ impl Store {
             .bind(f.limit.unwrap_or(-1))
             .fetch_one(&self.pool)
             .await?;
-        serde_json::from_str(&text).map_err(|e| StoreError::Invalid(format!("the case list cannot be read: {e}")))
+        let mut rows: Vec<CaseSummary> = serde_json::from_str(&text)
+            .map_err(|e| StoreError::Invalid(format!("the case list cannot be read: {e}")))?;
+        // SQLite leaves the order of an aggregate's rows open. Sorting them in SQL took a second
+        // temporary B-tree, a third of the time to list 10,000 cases; here it is a millisecond.
+        // Byte order, as SQLite's BINARY collation of the inner ORDER BY that chose them under
+        // the LIMIT (which the index `cases_updated` serves without a sort).
+        rows.sort_by(|a, b| b.updated_at.cmp(&a.updated_at).then_with(|| a.case_number.cmp(&b.case_number)));
+        Ok(rows)
     }
 
     /// Everything about one case.

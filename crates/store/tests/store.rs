@@ -475,6 +475,29 @@ fn foreign_zip(dir: &Path) -> PathBuf {
 }
 
 #[tokio::test]
+async fn the_list_shows_the_latest_change_first_and_its_limit_takes_the_first_rows() {
+    let d = dir();
+    let s = open(&d.path().join("a.sqlite")).await;
+    // Ten cases, so that an order that merely followed the insertion would show.
+    let names: Vec<String> = (0..10).map(|i| format!("O-{i}")).collect();
+    for n in &names {
+        s.create_case(n, &fields(n)).await.expect("case");
+    }
+    let edited =
+        s.update_case("O-3", &CaseFields { title: "edited last".into(), ..fields("O-3") }).await.expect("edit");
+    let rows = s.list_cases(&CaseFilter::default()).await.expect("list");
+    let mut expected: Vec<(String, String)> =
+        rows.iter().map(|c| (c.updated_at.clone(), c.case_number.clone())).collect();
+    expected.sort_by(|a, b| b.0.cmp(&a.0).then_with(|| a.1.cmp(&b.1)));
+    let got: Vec<(String, String)> = rows.iter().map(|c| (c.updated_at.clone(), c.case_number.clone())).collect();
+    assert_eq!(got, expected, "newest change first, ties by case number");
+    assert_eq!(rows[0].case_number, "O-3");
+    assert_eq!(rows[0].updated_at, edited.updated_at);
+    let limited = s.list_cases(&CaseFilter { limit: Some(3), ..CaseFilter::default() }).await.expect("limited");
+    assert_eq!(limited, rows[..3].to_vec(), "the limit keeps the first rows of the full list");
+}
+
+#[tokio::test]
 async fn lists_filter_by_status_client_and_date_and_hide_archived() {
     let d = dir();
     let s = open(&d.path().join("a.sqlite")).await;
