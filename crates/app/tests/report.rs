@@ -160,6 +160,28 @@ async fn a_report_stands_up_to_the_readers_tools() {
     }
     assert_eq!(seen, pages);
 
+    // Pictures go in losslessly: the 1200 × 800 photo (under the print size, so not downsampled)
+    // comes out of the PDF with the case's pixels, its alpha as the soft mask.
+    let photo = d.photos.iter().find(|p| p.original_name == "a4-rear.png").expect("the photo");
+    let stored = image::load_from_memory(&store.blob(&photo.sha256).await.expect("blob")).expect("png").to_rgba8();
+    let list = tool(dir.path(), &["pdfimages", "-list", p]);
+    let rows: Vec<Vec<&str>> = list.lines().skip(2).map(|l| l.split_whitespace().collect()).collect();
+    let at = rows.iter().position(|c| c[2] == "image" && c[3] == "1200" && c[4] == "800").expect(&list);
+    assert_eq!(rows[at][8], "image", "not deflated as it was: {list}");
+    tool(dir.path(), &["pdfimages", "-png", p, "img"]);
+    let extracted = |k: usize| image::open(dir.path().join(format!("img-{k:03}.png"))).expect("extracted");
+    let rgb = extracted(at).to_rgb8();
+    assert_eq!(rgb.dimensions(), stored.dimensions());
+    assert!(
+        rgb.pixels().zip(stored.pixels()).all(|(a, b)| a.0 == [b.0[0], b.0[1], b.0[2]]),
+        "the photo's pixels changed"
+    );
+    if stored.pixels().any(|q| q.0[3] != 255) {
+        assert_eq!(rows[at + 1][2], "smask", "{list}");
+        let alpha = extracted(at + 1).to_luma8();
+        assert!(alpha.pixels().zip(stored.pixels()).all(|(a, b)| a.0[0] == b.0[3]), "the photo's alpha changed");
+    }
+
     // Recorded in the case, byte for byte.
     let rep = r.report.expect("recorded");
     assert_eq!(rep.pdf_sha256, recontour_store::sha256_hex(&r.pdf));

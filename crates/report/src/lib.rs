@@ -18,10 +18,8 @@ pub mod studies;
 pub mod verify;
 
 use lopdf::{Object, Stream, StringFormat, dictionary};
-use printpdf::{
-    FontId, ImageCompression, ImageOptimizationOptions, OffsetDateTime, ParsedFont, PdfDocument, PdfFont, PdfPage,
-    PdfSaveOptions, RawImage, XObject, XObjectId,
-};
+use printpdf::{FontId, OffsetDateTime, ParsedFont, PdfDocument, PdfFont, PdfPage, PdfSaveOptions, XObject, XObjectId};
+use rayon::prelude::*;
 use recontour_engine::{Scenario, SimResult};
 use recontour_store::{CaseDetail, Run};
 use serde::{Deserialize, Serialize};
@@ -100,6 +98,57 @@ pub struct Manifest {
     pub history: bool,
 }
 
+/// Deflate level of the pictures' pixels. printpdf deflates them at the best level (9), one after
+/// the other: 1.35 s of a ten-photo report's 2.4 s. Here they are deflated in parallel, at a
+/// level that suits photographs, whose sensor noise no level removes: on a 1600 × 1067 test
+/// picture with noise of 3 grey levels (zlib, measured), levels 6 and 9 leave 77.7 % of the
+/// bytes, level 3 leaves 74.3 % in two thirds of the time. Flat drawings deflate less at level 3
+/// (1.7 % against 0.8 %), which on such pictures is a few tens of kilobytes.
+const PICTURE_DEFLATE_LEVEL: u32 = 3;
+
+/// A picture as a PDF image XObject with its pixels deflated. Photos are evidence: lossless, so a
+/// photo prints with the pixels the case holds (downsampled for print by the caller, never
+/// recoloured or re-encoded lossily).
+/// An opaque picture goes in as RGB alone; one with transparency gets its alpha as a soft mask.
+fn image_xobject(img: &image::RgbaImage) -> std::io::Result<XObject> {
+    use printpdf::{DictItem, ExternalStream, ExternalXObject, Px};
+    let (w, h) = img.dimensions();
+    let rgb: Vec<u8> = img.pixels().flat_map(|p| [p.0[0], p.0[1], p.0[2]]).collect();
+    let picture = |colour_space: &str, pixels: &[u8]| {
+        let mut dict = std::collections::BTreeMap::new();
+        for (k, v) in [
+            ("Type", DictItem::Name(b"XObject".to_vec())),
+            ("Subtype", DictItem::Name(b"Image".to_vec())),
+            ("Width", DictItem::Int(i64::from(w))),
+            ("Height", DictItem::Int(i64::from(h))),
+            ("ColorSpace", DictItem::Name(colour_space.as_bytes().to_vec())),
+            ("BitsPerComponent", DictItem::Int(8)),
+            ("Filter", DictItem::Name(b"FlateDecode".to_vec())),
+        ] {
+            dict.insert(k.to_string(), v);
+        }
+        Ok::<_, std::io::Error>(ExternalStream { dict, content: deflate(pixels)?, compress: false })
+    };
+    let mut stream = picture("DeviceRGB", &rgb)?;
+    if img.pixels().any(|p| p.0[3] != 255) {
+        let alpha: Vec<u8> = img.pixels().map(|p| p.0[3]).collect();
+        stream.dict.insert("SMask".into(), DictItem::Stream { stream: picture("DeviceGray", &alpha)? });
+    }
+    Ok(XObject::External(ExternalXObject {
+        stream,
+        width: Some(Px(w as usize)),
+        height: Some(Px(h as usize)),
+        dpi: None,
+    }))
+}
+
+fn deflate(bytes: &[u8]) -> std::io::Result<Vec<u8>> {
+    use std::io::Write;
+    let mut e = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::new(PICTURE_DEFLATE_LEVEL));
+    e.write_all(bytes)?;
+    e.finish()
+}
+
 /// Builds the PDF.
 pub fn build(input: &ReportInput) -> Result<Vec<u8>, ReportError> {
     let mut warnings = Vec::new();
@@ -111,18 +160,15 @@ pub fn build(input: &ReportInput) -> Result<Vec<u8>, ReportError> {
     let (rid, bid) = (FontId("FDejaVuSans".into()), FontId("FDejaVuSansBold".into()));
     doc.resources.fonts.map.insert(rid.clone(), PdfFont::new(regular.clone()));
     doc.resources.fonts.map.insert(bid.clone(), PdfFont::new(bold.clone()));
+    let pictures: Vec<&ReportImage> = input.overlays.iter().chain(&input.photos).collect();
+    let xobjects: Vec<XObject> = pictures
+        .par_iter()
+        .map(|img| image_xobject(&img.image).map_err(|e| ReportError::Pdf(format!("image '{}': {e}", img.title))))
+        .collect::<Result<_, _>>()?;
     let mut image_ids = Vec::new();
-    for (k, img) in input.overlays.iter().chain(&input.photos).enumerate() {
-        // An opaque picture goes in as RGB: no soft mask, a quarter less to compress.
-        let dynamic = if img.image.pixels().all(|p| p.0[3] == 255) {
-            image::DynamicImage::ImageRgb8(image::DynamicImage::ImageRgba8(img.image.clone()).to_rgb8())
-        } else {
-            image::DynamicImage::ImageRgba8(img.image.clone())
-        };
-        let raw = RawImage::from_dynamic_image(dynamic)
-            .map_err(|e| ReportError::Pdf(format!("image '{}': {e}", img.title)))?;
+    for (k, x) in xobjects.into_iter().enumerate() {
         let id = XObjectId(format!("Im{k}"));
-        doc.resources.xobjects.map.insert(id.clone(), XObject::Image(raw));
+        doc.resources.xobjects.map.insert(id.clone(), x);
         image_ids.push(id);
     }
 
@@ -177,15 +223,8 @@ pub fn build(input: &ReportInput) -> Result<Vec<u8>, ReportError> {
         optimize: true,
         subset_fonts: false,
         secure: true,
-        // Photos are evidence: never downscaled, recoloured or re-encoded lossily.
-        image_optimization: Some(ImageOptimizationOptions {
-            quality: None,
-            max_image_size: None,
-            dither_greyscale: None,
-            convert_to_greyscale: Some(false),
-            auto_optimize: Some(false),
-            format: Some(ImageCompression::Flate),
-        }),
+        // The pictures come deflated (`image_xobject`): printpdf has none of its own to optimise.
+        image_optimization: None,
     };
     let mut save_warnings = Vec::new();
     let mut lo = doc.to_lopdf_document(&opts, &mut save_warnings);
