@@ -140,7 +140,7 @@ impl Store {
         )
         .await?;
         let case = read_case(&mut tx, case_number).await?;
-        tx.commit().await?;
+        self.commit(tx).await?;
         Ok(case)
     }
 
@@ -182,7 +182,7 @@ impl Store {
         )
         .await?;
         let case = read_case(&mut tx, case_number).await?;
-        tx.commit().await?;
+        self.commit(tx).await?;
         Ok(case)
     }
 

@@ -173,7 +173,7 @@ impl Store {
         self.log(&mut tx, Change { action: "add", entity: "vehicle", entity_uuid: Some(&uuid), case_uuid: Some(&case_uuid), detail: json!({ "label": v.label, "vehicle_id": v.vehicle.id, "library_id": v.library_id,
                                 "library_sha256": v.library_sha256, "overrides": v.overrides, "plate": v.plate,
                                 "vin": v.vin, "party": v.party, "vehicle_sha256": sha256_hex(vehicle_json.as_bytes()) }) }).await?;
-        tx.commit().await?;
+        self.commit(tx).await?;
         self.vehicles_of(&mut *self.pool.acquire().await?, &case_uuid)
             .await?
             .into_iter()
@@ -277,7 +277,7 @@ impl Store {
                 .fetch_one(&mut *tx)
                 .await?
                 .photo();
-        tx.commit().await?;
+        self.commit(tx).await?;
         Ok(PhotoImport { photo, already_in_case: already })
     }
 
@@ -363,7 +363,7 @@ impl Store {
             },
         )
         .await?;
-        tx.commit().await?;
+        self.commit(tx).await?;
         Ok((ScenarioVersion { uuid, name: name.into(), version, sha256: sha, created_at: t }, true))
     }
 
@@ -469,7 +469,7 @@ impl Store {
             .bind(&uuid)
             .fetch_one(&mut *tx)
             .await?;
-        tx.commit().await?;
+        self.commit(tx).await?;
         Ok(run)
     }
 
@@ -553,7 +553,7 @@ impl Store {
             .bind(&uuid)
             .fetch_one(&mut *tx)
             .await?;
-        tx.commit().await?;
+        self.commit(tx).await?;
         Ok(rep)
     }
 

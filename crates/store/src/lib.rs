@@ -30,6 +30,8 @@ mod types;
 
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteSynchronous};
@@ -77,6 +79,10 @@ pub enum StoreError {
 
 pub type Result<T> = std::result::Result<T, StoreError>;
 
+/// WAL pages (4 KiB each) at which a commit copies the WAL into the database file itself; see
+/// [`Store::commit`].
+const WAL_BOUND_PAGES: &str = "10000";
+
 /// An open case store.
 #[derive(Clone, Debug)]
 pub struct Store {
@@ -84,6 +90,8 @@ pub struct Store {
     path: PathBuf,
     actor: String,
     database_uuid: String,
+    /// Whether a background checkpoint is waiting to run (see [`Store::commit`]).
+    checkpoint_pending: Arc<AtomicBool>,
 }
 
 /// What opening did.
@@ -170,6 +178,9 @@ impl Store {
             .journal_mode(SqliteJournalMode::Wal)
             .synchronous(SqliteSynchronous::Full)
             .foreign_keys(true)
+            // Checkpoints run after the commit, in the background (see `Store::commit`); SQLite's
+            // own, at commit, only bounds the WAL when commits come faster than they copy.
+            .pragma("wal_autocheckpoint", WAL_BOUND_PAGES)
             .busy_timeout(Duration::from_secs(30));
         let pool = SqlitePoolOptions::new()
             .max_connections(4)
@@ -203,8 +214,13 @@ impl Store {
             report.migrated_from = Some(from);
         }
         MIGRATOR.run(&pool).await.map_err(|e| open_err(format!("cannot migrate: {e}")))?;
-        let mut store =
-            Store { pool, path: path.to_path_buf(), actor: actor.to_string(), database_uuid: String::new() };
+        let mut store = Store {
+            pool,
+            path: path.to_path_buf(),
+            actor: actor.to_string(),
+            database_uuid: String::new(),
+            checkpoint_pending: Arc::new(AtomicBool::new(false)),
+        };
         store.database_uuid = store.init_meta().await?;
         report.library = store.sync_shipped_library().await?;
         Ok((store, report))
@@ -224,13 +240,45 @@ impl Store {
             .await?;
         let id: String =
             sqlx::query_scalar("SELECT value FROM meta WHERE key = 'database_uuid'").fetch_one(&mut *tx).await?;
-        tx.commit().await?;
+        self.commit(tx).await?;
         Ok(id)
     }
 
     /// A write transaction that holds the write lock from its start.
     async fn begin(&self) -> Result<sqlx::Transaction<'static, sqlx::Sqlite>> {
         Ok(self.pool.begin_with("BEGIN IMMEDIATE").await?)
+    }
+
+    /// Commits a write transaction of [`Store::begin`]'s, then copies the WAL into the database
+    /// file in the background.
+    ///
+    /// SQLite's automatic checkpoint runs in the commit that finds 1,000 pages or more in the WAL
+    /// (by default): it copies them and syncs the database file before the commit returns, and a
+    /// 6 MB photo always crosses that line. That checkpoint was about 40 of an import's 80 ms
+    /// here (measured with Python's sqlite3 and the same settings). The commit is durable once the
+    /// WAL is synced (synchronous FULL), so the copy can wait: SQLite's WAL page suggests running
+    /// checkpoints in a separate thread. Here a passive one (it blocks neither readers nor
+    /// writers) follows every commit, at most one waiting however many commits come in.
+    ///
+    /// The WAL starts again from its beginning only when a write begins after everything in it
+    /// has been copied, and back-to-back commits race their checkpoints: 10,000 cases created in
+    /// a loop left a 380 MB WAL on disk, in which every read looks its pages up. So the automatic
+    /// checkpoint stays, at [`WAL_BOUND_PAGES`] (40 MB, more than a photo), and is cheap when it
+    /// comes, since the background copies have done most of its work.
+    /// The last connection to close copies whatever is left; a crash before that loses nothing
+    /// (the next open reads the WAL).
+    async fn commit(&self, tx: sqlx::Transaction<'static, sqlx::Sqlite>) -> Result<()> {
+        tx.commit().await?;
+        if !self.checkpoint_pending.swap(true, Ordering::AcqRel) {
+            let (pool, pending) = (self.pool.clone(), self.checkpoint_pending.clone());
+            tokio::spawn(async move {
+                // Cleared before it runs: a commit from now on asks for another.
+                pending.store(false, Ordering::Release);
+                // A checkpoint that cannot run now (the pool closing) is the close's to do.
+                let _ = sqlx::query("PRAGMA wal_checkpoint(PASSIVE)").execute(&pool).await;
+            });
+        }
+        Ok(())
     }
 
     pub fn path(&self) -> &Path {

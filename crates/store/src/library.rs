@@ -117,7 +117,7 @@ impl Store {
                 sync.retired.push(id.clone());
             }
         }
-        tx.commit().await?;
+        self.commit(tx).await?;
         Ok(sync)
     }
 
@@ -168,7 +168,7 @@ impl Store {
             },
         )
         .await?;
-        tx.commit().await?;
+        self.commit(tx).await?;
         Ok(LibraryRow { vehicle: v.clone(), origin: "user".into(), sha256: sha, retired: false, updated_at: t })
     }
 

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use recontour_store::{
     CaseFields, CaseFilter, CaseStatus, NewPhoto, NewRun, NewVehicle, PhotoMeta, Store, StoreError, schema_version,
+    sha256_hex,
 };
 use sqlx::Connection;
 
@@ -230,6 +231,44 @@ async fn photo_bytes_come_back_whole_and_tampering_is_reported() {
         Err(StoreError::Tampered { sha256, .. }) => assert_eq!(sha256, imp.photo.sha256),
         other => panic!("expected tampering to be reported, got {:?}", other.map(|b| b.len())),
     }
+}
+
+/// The store turns SQLite's automatic checkpoint off and copies each commit from the WAL into
+/// the database file after the commit has returned: this checks that the copy happens while the
+/// store is open (nothing else would make it before the close).
+#[tokio::test]
+async fn a_commit_reaches_the_database_file_after_it_returns() {
+    let d = dir();
+    let p = d.path().join("a.sqlite");
+    let s = open(&p).await;
+    s.create_case("P-1", &fields("photos")).await.expect("case");
+    let bytes: Vec<u8> = (0..3_000_000u32).map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8).collect();
+    let np = NewPhoto {
+        bytes: &bytes,
+        meta: meta(),
+        original_name: "IMG_0001.JPG".into(),
+        caption: String::new(),
+        vehicle_label: None,
+        tags: vec![],
+    };
+    let before = std::fs::metadata(&p).expect("file").len();
+    s.import_photo("P-1", &np).await.expect("imported");
+    let start = std::time::Instant::now();
+    let mut size = before;
+    while size < before + bytes.len() as u64 && start.elapsed() < std::time::Duration::from_secs(20) {
+        tokio::time::sleep(std::time::Duration::from_millis(5)).await;
+        size = std::fs::metadata(&p).expect("file").len();
+    }
+    assert!(
+        size >= before + bytes.len() as u64,
+        "the photo's pages were not copied into the database file: {before} -> {size} bytes"
+    );
+    assert_eq!(s.blob(&sha256_hex(&bytes)).await.expect("read"), bytes);
+    s.close().await;
+    // The last close leaves nothing behind in a WAL.
+    assert!(std::fs::metadata(format!("{}-wal", p.display())).map(|m| m.len()).unwrap_or(0) == 0);
+    let s = open(&p).await;
+    assert_eq!(s.case_detail("P-1").await.expect("detail").photos.len(), 1);
 }
 
 async fn a_case_with_everything(s: &Store, number: &str) {
