@@ -37,6 +37,22 @@ fn meta() -> PhotoMeta {
     }
 }
 
+/// Bytes that stand for a photo's (they are stored, not decoded).
+fn three_megabytes() -> Vec<u8> {
+    (0..3_000_000u32).map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8).collect()
+}
+
+fn photo(bytes: &[u8]) -> NewPhoto<'_> {
+    NewPhoto {
+        bytes,
+        meta: meta(),
+        original_name: "IMG_0001.JPG".into(),
+        caption: String::new(),
+        vehicle_label: None,
+        tags: vec![],
+    }
+}
+
 fn golf() -> recontour_engine::scenario::VehicleDef {
     recontour_vehicles::Library::shipped().expect("library").get("vw-golf-2012").expect("golf").vehicle.clone()
 }
@@ -201,15 +217,8 @@ async fn photo_bytes_come_back_whole_and_tampering_is_reported() {
     let p = d.path().join("a.sqlite");
     let s = open(&p).await;
     s.create_case("P-1", &fields("photos")).await.expect("case");
-    let bytes: Vec<u8> = (0..3_000_000u32).map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8).collect();
-    let np = NewPhoto {
-        bytes: &bytes,
-        meta: meta(),
-        original_name: "IMG_0001.JPG".into(),
-        caption: "front".into(),
-        vehicle_label: None,
-        tags: vec![],
-    };
+    let bytes = three_megabytes();
+    let np = NewPhoto { caption: "front".into(), ..photo(&bytes) };
     let imp = s.import_photo("P-1", &np).await.expect("imported");
     assert!(!imp.already_in_case);
     assert_eq!(s.blob(&imp.photo.sha256).await.expect("read"), bytes);
@@ -233,24 +242,17 @@ async fn photo_bytes_come_back_whole_and_tampering_is_reported() {
     }
 }
 
-/// The store turns SQLite's automatic checkpoint off and copies each commit from the WAL into
-/// the database file after the commit has returned: this checks that the copy happens while the
-/// store is open (nothing else would make it before the close).
+/// The store copies each commit from the WAL into the database file after the commit has
+/// returned: this checks that the copy happens while the store is open (SQLite's own checkpoint
+/// comes at 10,000 pages, and the photo is 733).
 #[tokio::test]
 async fn a_commit_reaches_the_database_file_after_it_returns() {
     let d = dir();
     let p = d.path().join("a.sqlite");
     let s = open(&p).await;
     s.create_case("P-1", &fields("photos")).await.expect("case");
-    let bytes: Vec<u8> = (0..3_000_000u32).map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8).collect();
-    let np = NewPhoto {
-        bytes: &bytes,
-        meta: meta(),
-        original_name: "IMG_0001.JPG".into(),
-        caption: String::new(),
-        vehicle_label: None,
-        tags: vec![],
-    };
+    let bytes = three_megabytes();
+    let np = photo(&bytes);
     let before = std::fs::metadata(&p).expect("file").len();
     s.import_photo("P-1", &np).await.expect("imported");
     let start = std::time::Instant::now();
@@ -534,6 +536,32 @@ async fn the_list_shows_the_latest_change_first_and_its_limit_takes_the_first_ro
     assert_eq!(rows[0].updated_at, edited.updated_at);
     let limited = s.list_cases(&CaseFilter { limit: Some(3), ..CaseFilter::default() }).await.expect("limited");
     assert_eq!(limited, rows[..3].to_vec(), "the limit keeps the first rows of the full list");
+}
+
+#[tokio::test]
+async fn a_list_row_carries_each_field_of_its_case() {
+    let d = dir();
+    let s = open(&d.path().join("a.sqlite")).await;
+    a_case_with_everything(&s, "E-1").await;
+    s.create_case("E-2", &CaseFields { accident_date: None, ..fields("bare") }).await.expect("case");
+    let rows = s.list_cases(&CaseFilter::default()).await.expect("list");
+    for row in &rows {
+        let c = s.case_detail(&row.case_number).await.expect("detail");
+        let expected = recontour_store::CaseSummary {
+            uuid: c.case.uuid.clone(),
+            case_number: c.case.case_number.clone(),
+            title: c.case.fields.title.clone(),
+            status: c.case.fields.status.as_str().to_string(),
+            accident_date: c.case.fields.accident_date.clone(),
+            client: c.case.fields.client.clone(),
+            updated_at: c.case.updated_at.clone(),
+            vehicles: c.vehicles.len() as i64,
+            photos: c.photos.len() as i64,
+            runs: c.runs.len() as i64,
+        };
+        assert_eq!(*row, expected);
+    }
+    assert_eq!((rows.len(), rows.iter().map(|r| (r.vehicles, r.photos, r.runs)).max()), (2, Some((1, 3, 1))));
 }
 
 #[tokio::test]
