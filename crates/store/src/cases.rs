@@ -257,7 +257,7 @@ impl Store {
         // SQLite leaves the order of an aggregate's rows open. Sorting them in SQL took a second
         // temporary B-tree, a third of the time to list 10,000 cases; here it is a millisecond.
         // Byte order, as SQLite's BINARY collation of the inner ORDER BY that chose them under
-        // the LIMIT (which the index `cases_updated` serves without a sort).
+        // the LIMIT (which the index `cases_list` serves without a sort).
         rows.sort_by(|a, b| b.updated_at.cmp(&a.updated_at).then_with(|| a.case_number.cmp(&b.case_number)));
         Ok(rows)
     }
