@@ -77,8 +77,9 @@ pub struct Case {
     pub updated_at: String,
 }
 
-/// A line of the case list. The list query writes each row as an array in the order of these
-/// fields (`Store::list_cases`): keep the two in step.
+/// A line of the case list.
+// The list query writes each row as a JSON array in the order of these fields
+// (`Store::list_cases`): keep the two in step.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize, sqlx::FromRow)]
 #[cfg_attr(feature = "ts", derive(ts_rs::TS))]
 pub struct CaseSummary {
