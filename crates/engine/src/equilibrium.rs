@@ -670,7 +670,7 @@ impl Springs<'_> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::model::ModelSettings;
     use crate::scenario::{StiffnessSet, VehicleDef, ZoneStiffness};

@@ -19,6 +19,21 @@
 //! a dense system only as large as the number of loaded links — a few to a few dozen — never the
 //! `4n-2` contour unknowns. Links that express the same contact twice (from either body) simply
 //! share its force.
+//!
+//! **Looking ahead.** A link's penalty switches on where its closure falls short of its
+//! intrusion, and the stiff penalty makes that a sharp kink: a Newton direction computed with
+//! the link off runs into it, and the line search stops there, a few per cent along. So each
+//! Newton step first computes the direction as the present state of the links says, then asks
+//! which links the full step would switch on or off, and if any, computes it again from the model
+//! in which they are switched, each at the force its quadratic gives at the start (negative for
+//! one that is not yet loaded), as the first step of an update already does for the links that
+//! carried force. That costs one `H⁻¹ g_l` per link added and a small dense solve (the windows'
+//! factors are reused); the line search still follows the true function, and a direction that
+//! does not descend it is replaced by the first one, and one that the line search cuts short ends
+//! the looking ahead for the rest of the update (`AHEAD_MIN_STEP`). On the example impact this
+//! cut the Newton iterations from 288 to 230 and the instructions by 12 % (2 % in its run-out); a
+//! second round of looking ahead gained nothing, nor did looking ahead only at links switching on
+//! (280 iterations) or only at links switching off (249).
 
 use nalgebra::{Cholesky, DMatrix, DVector};
 
@@ -61,6 +76,13 @@ const PENALTY_RATIO: [f64; 2] = [1e2, 1e5];
 /// the 54 cases of `examples/sweep` 60,797 instead of 64,132 (3 took 328, 4 to 9 took 281–299;
 /// the stiff updates then do the soft one's work).
 const SOFT_NEWTON: usize = 6;
+/// A look-ahead direction whose line search stops short of this fraction of the step ends the
+/// look-ahead for the rest of the update. Its model then switched links that the step does not
+/// reach, and that can repeat: in one Monte Carlo sample of the example the same five links were
+/// switched at every Newton step of every update, each step a hundred thousandth of the last, until
+/// the solve gave up with its contours far from balance (delta-V 108 km/h instead of 42). 0.01,
+/// 0.05 and 0.3 did about as well on the example; 0.1 took the fewest Newton iterations.
+const AHEAD_MIN_STEP: f64 = 0.1;
 
 /// One vehicle's share of a force solve.
 pub struct VehicleSolve<'m> {
@@ -132,12 +154,14 @@ pub struct ForceScratch {
     rhs: Vec<V2>,
     /// The Newton direction (zero off the active chains).
     dir: Vec<V2>,
+    /// `H⁻¹·(-grad)` on the active chains, before the links' part of the step.
+    dir0: Vec<V2>,
+    /// The plain Newton direction while a look-ahead one is tried.
+    fallback: Vec<V2>,
     /// `H⁻¹ g_l` for each of its active links (link, vector); the vectors are reused.
     z: Vec<(usize, Vec<V2>)>,
     spare: Vec<Vec<V2>>,
     gm: Vec<V2>,
-    /// (position in the active set, node, force vector) of its active links' entries.
-    act: Vec<(usize, usize, V2)>,
     /// Rods with an end on an active chain, ascending.
     rods: Vec<usize>,
     trial: Vec<V2>,
@@ -153,7 +177,7 @@ impl ForceScratch {
         self.links.clear();
         self.synced = false;
         self.moved.clear();
-        for v in [&mut self.grad, &mut self.rhs, &mut self.dir, &mut self.gm] {
+        for v in [&mut self.grad, &mut self.rhs, &mut self.dir, &mut self.dir0, &mut self.gm] {
             v.clear();
             v.resize(n, V2::zeros());
         }
@@ -161,10 +185,130 @@ impl ForceScratch {
         self.seed.resize(n, false);
         self.spare.extend(self.z.drain(..).map(|(_, zm)| zm));
         self.spare.retain(|zm| zm.len() == n);
-        self.act.clear();
         self.rods.clear();
         self.trial.clear();
         self.trial.extend_from_slice(u);
+    }
+}
+
+/// The links' part of a Newton step, by the Woodbury identity, with its buffers: the system
+/// `1/κ + G_Aᵀ H⁻¹ G_A` over the active links, its right-hand side, solution and factor.
+#[derive(Default)]
+struct Woodbury {
+    /// Links in the solve.
+    nl: usize,
+    /// `g_lᵀ H⁻¹ g_m` for every link `l` (row) and each link `m` whose column is solved for the
+    /// current windows (`nl × nl`, column-major), so that a look-ahead direction solves only the
+    /// columns of the links it adds.
+    cols: Vec<f64>,
+    have: Vec<bool>,
+    s: DMatrix<f64>,
+    gy: DVector<f64>,
+    t: DVector<f64>,
+    factor: DMatrix<f64>,
+}
+
+impl Woodbury {
+    /// Forgets the columns: the windows' factors changed.
+    fn new_windows(&mut self, nl: usize) {
+        self.nl = nl;
+        self.cols.clear();
+        self.cols.resize(nl * nl, 0.0);
+        self.have.clear();
+        self.have.resize(nl, false);
+    }
+
+    /// Sets each vehicle's `dir` to `(H + κ·G_A·G_Aᵀ)⁻¹·(-grad + Σ Δf_l·g_l)` for the links
+    /// `active` (ascending) and the changes `shift` (link, Δf; ascending) of the applied link
+    /// forces in `grad`, from `dir0 = H⁻¹·(-grad)` and the windows' factors. `H⁻¹ g_l` is solved
+    /// for each link that needs it and kept in `z` until the windows change. `false` if the
+    /// system is singular.
+    fn direction(&mut self, work: &mut [ForceScratch], active: &[usize], shift: &[(usize, f64)], kappa: f64) -> bool {
+        let nl = self.nl;
+        let shifted = |l: usize| shift.binary_search_by_key(&l, |x| x.0).ok().map(|k| shift[k].1);
+        for m in active.iter().copied().chain(shift.iter().map(|x| x.0)) {
+            if self.have[m] {
+                continue;
+            }
+            self.have[m] = true;
+            let col = &mut self.cols[m * nl..(m + 1) * nl];
+            for w in work.iter_mut() {
+                let Ok(k) = w.links.binary_search_by_key(&m, |x| x.0) else { continue };
+                let es = &w.entries[w.links[k].1.clone()];
+                for e in es {
+                    w.gm[e.node] += e.g;
+                }
+                let mut zm = w.spare.pop().unwrap_or_else(|| vec![V2::zeros(); w.gm.len()]);
+                zm.iter_mut().for_each(|x| *x = V2::zeros());
+                w.window.solve_touching(es.iter().map(|e| e.node), &w.gm, &mut zm);
+                for e in es {
+                    w.gm[e.node] = V2::zeros();
+                }
+                for e in &w.entries {
+                    col[e.link] += e.g.dot(&zm[e.node]);
+                }
+                w.z.push((m, zm));
+            }
+        }
+        let na = active.len();
+        // (Resized only when the active set grows or shrinks: nalgebra's resize copies.)
+        if self.s.nrows() != na {
+            self.s = DMatrix::zeros(na, na);
+            self.gy = DVector::zeros(na);
+            self.t = DVector::zeros(na);
+            self.factor = DMatrix::zeros(na, na);
+        }
+        for (q, &m) in active.iter().enumerate() {
+            for (p, &l) in active.iter().enumerate() {
+                self.s[(p, q)] = self.cols[m * nl + l];
+            }
+            self.s[(q, q)] += 1.0 / kappa;
+        }
+        self.gy.fill(0.0);
+        for w in work.iter_mut() {
+            w.dir.copy_from_slice(&w.dir0);
+            for (m, zm) in &w.z {
+                if let Some(df) = shifted(*m) {
+                    for &i in w.window.covered() {
+                        w.dir[i] += zm[i] * df;
+                    }
+                }
+            }
+            for (l, r) in &w.links {
+                if let Ok(p) = active.binary_search(l) {
+                    for e in &w.entries[r.clone()] {
+                        self.gy[p] += e.g.dot(&w.dir[e.node]);
+                    }
+                }
+            }
+        }
+        // Factorised in `factor` (handed back by `unpack`), so the loop allocates nothing.
+        if self.factor.nrows() != na {
+            self.factor = DMatrix::zeros(na, na);
+        }
+        self.factor.copy_from(&self.s);
+        self.t.copy_from(&self.gy);
+        match Cholesky::new(std::mem::take(&mut self.factor)) {
+            Some(ch) => {
+                ch.solve_mut(&mut self.t);
+                self.factor = ch.unpack();
+            }
+            None => match self.s.clone().lu().solve(&self.gy) {
+                Some(x) => self.t = x,
+                None => return false,
+            },
+        }
+        for w in work.iter_mut() {
+            for (m, zm) in &w.z {
+                if let Ok(p) = active.binary_search(m) {
+                    let tm = self.t[p];
+                    for &i in w.window.covered() {
+                        w.dir[i] -= zm[i] * tm;
+                    }
+                }
+            }
+        }
+        true
     }
 }
 
@@ -237,15 +381,18 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
         }
     };
     let mut clo = vec![0.0; nl];
+    // Rate of each link's closure along the Newton direction.
+    let closure_rate = |work: &[ForceScratch], c1: &mut [f64]| {
+        c1.iter_mut().for_each(|x| *x = 0.0);
+        for e in entries {
+            c1[e.link] += e.g.dot(&work[slot[e.veh]].dir[e.node]);
+        }
+    };
     let mut force = vec![0.0; nl];
     let mut c1 = vec![0.0; nl];
-    let mut pos = vec![usize::MAX; nl];
     let mut active: Vec<usize> = Vec::with_capacity(nl);
-    // The Woodbury system, its right-hand side and the buffer its factor is made in.
-    let mut s_mat = DMatrix::<f64>::zeros(0, 0);
-    let mut gy = DVector::<f64>::zeros(0);
-    let mut t = DVector::<f64>::zeros(0);
-    let mut factor = DMatrix::<f64>::zeros(0, 0);
+    let mut shift: Vec<(usize, f64)> = Vec::new();
+    let mut wb = Woodbury::default();
     // The first Newton step of each update predicts that the links which carried force before it
     // still do (see below): at a new update the multipliers and the penalty change, and a link
     // that the previous update left a few nanometres over-closed would otherwise switch off.
@@ -261,6 +408,8 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
         predict = true;
         let soft = update + first == 0;
         let mut balanced = false;
+        // Whether this update still looks ahead (see AHEAD_MIN_STEP).
+        let mut look_ahead = true;
         for _ in 0..if soft { SOFT_NEWTON } else { MAX_NEWTON } {
             out.newton += 1;
             closure(veh, &mut clo);
@@ -338,28 +487,12 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                     }
                 }
             }
-            // Newton step (H + κ G_A G_Aᵀ) Δu = -grad by the Woodbury identity.
-            active.clear();
-            active.extend((0..nl).filter(|&l| force[l] != 0.0));
-            pos.iter_mut().for_each(|p| *p = usize::MAX);
-            for (k, &l) in active.iter().enumerate() {
-                pos[l] = k;
-            }
-            let na = active.len();
-            // (Resized only when the active set grows or shrinks: nalgebra's resize copies.)
-            if s_mat.nrows() != na {
-                s_mat = DMatrix::zeros(na, na);
-                gy = DVector::zeros(na);
-                t = DVector::zeros(na);
-                factor = DMatrix::zeros(na, na);
-            }
-            s_mat.fill(0.0);
-            s_mat.fill_diagonal(1.0 / kappa);
-            gy.fill(0.0);
+            // Newton step (H + κ G_A G_Aᵀ) Δu = -grad by the Woodbury identity: first `H⁻¹·(-grad)`
+            // on the windows, then the links' low-rank part.
+            let tol = NEWTON_TOLERANCE * scale;
             let mut ok = true;
             for w in work.iter_mut() {
                 // Only the chains that carry a link or an unbalanced force move (see `Windowed`).
-                let tol = NEWTON_TOLERANCE * scale;
                 for (s, g) in w.seed.iter_mut().zip(&w.grad) {
                     *s = g.norm() > tol;
                 }
@@ -373,35 +506,10 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                 for (r, g) in w.rhs.iter_mut().zip(&w.grad) {
                     *r = -g;
                 }
-                w.dir.iter_mut().for_each(|d| *d = V2::zeros());
-                w.window.solve_into(&w.rhs, &mut w.dir);
-                w.act.clear();
-                for (l, r) in &w.links {
-                    if pos[*l] != usize::MAX {
-                        w.act.extend(w.entries[r.clone()].iter().map(|e| (pos[*l], e.node, e.g)));
-                    }
-                }
-                for &(p, node, g) in &w.act {
-                    gy[p] += g.dot(&w.dir[node]);
-                }
+                w.dir0.iter_mut().for_each(|d| *d = V2::zeros());
+                w.window.solve_into(&w.rhs, &mut w.dir0);
+                // The windows changed: every `H⁻¹ g_l` is solved again when it is needed.
                 w.spare.extend(w.z.drain(..).map(|(_, zm)| zm));
-                for (l, r) in w.links.iter().filter(|(l, _)| pos[*l] != usize::MAX) {
-                    let es = &w.entries[r.clone()];
-                    for e in es {
-                        w.gm[e.node] += e.g;
-                    }
-                    let mut zm = w.spare.pop().unwrap_or_else(|| vec![V2::zeros(); w.gm.len()]);
-                    zm.iter_mut().for_each(|x| *x = V2::zeros());
-                    w.window.solve_touching(es.iter().map(|e| e.node), &w.gm, &mut zm);
-                    for e in es {
-                        w.gm[e.node] = V2::zeros();
-                    }
-                    let col = pos[*l];
-                    for &(p, node, g) in &w.act {
-                        s_mat[(p, col)] += g.dot(&zm[node]);
-                    }
-                    w.z.push((*l, zm));
-                }
                 let n = w.dir.len();
                 w.rods.clear();
                 for &i in w.window.covered() {
@@ -417,45 +525,64 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
             if !ok {
                 break;
             }
-            // Factorised in `factor` (handed back by `unpack`), so the loop allocates nothing.
-            if factor.nrows() != na {
-                factor = DMatrix::zeros(na, na);
+            wb.new_windows(nl);
+            active.clear();
+            active.extend((0..nl).filter(|&l| force[l] != 0.0));
+            if !wb.direction(&mut work, &active, &[], kappa) {
+                break;
             }
-            factor.copy_from(&s_mat);
-            t.copy_from(&gy);
-            match Cholesky::new(std::mem::take(&mut factor)) {
-                Some(ch) => {
-                    ch.solve_mut(&mut t);
-                    factor = ch.unpack();
+            // Look ahead (see the module docs): the links that the full step would switch on or off
+            // are taken switched in the model the direction comes from.
+            let mut ahead = false;
+            closure_rate(&work, &mut c1);
+            shift.clear();
+            for l in 0..nl {
+                let pen = lambda[l] + kappa * (delta[l] - clo[l]);
+                let loads = pen - kappa * c1[l] > 0.0;
+                if loads != (force[l] != 0.0) {
+                    shift.push((l, if loads { pen } else { -force[l] }));
                 }
-                None => match s_mat.clone().lu().solve(&gy) {
-                    Some(x) => t = x,
-                    None => break,
-                },
             }
-            for w in work.iter_mut() {
-                for (m, zm) in &w.z {
-                    let tm = t[pos[*m]];
-                    for &i in w.window.covered() {
-                        w.dir[i] -= zm[i] * tm;
+            if look_ahead && !shift.is_empty() {
+                for w in work.iter_mut() {
+                    w.fallback.clone_from(&w.dir);
+                }
+                active.retain(|l| shift.binary_search_by_key(l, |x| x.0).is_err());
+                active.extend(shift.iter().filter(|x| force[x.0] == 0.0).map(|x| x.0));
+                active.sort_unstable();
+                ahead = wb.direction(&mut work, &active, &shift, kappa);
+                if !ahead {
+                    for w in work.iter_mut() {
+                        std::mem::swap(&mut w.dir, &mut w.fallback);
                     }
                 }
             }
             // Exact line search ([`line_root`]): the augmented Lagrangian along the Newton
             // direction is convex and piecewise quadratic.
-            c1.iter_mut().for_each(|x| *x = 0.0);
-            for e in entries {
-                c1[e.link] += e.g.dot(&work[slot[e.veh]].dir[e.node]);
+            if ahead {
+                closure_rate(&work, &mut c1);
             }
-            let mut slope: f64 =
-                work.iter().map(|w| w.window.covered().iter().map(|&i| w.grad[i].dot(&w.dir[i])).sum::<f64>()).sum();
-            if predicted {
-                // The true slope: predicted links carry no force yet.
-                slope += (0..nl).filter(|&l| force[l] < 0.0).map(|l| force[l] * c1[l]).sum::<f64>();
-                if !(slope < 0.0) {
-                    // Not a descent direction after all: take the plain Newton step instead.
-                    continue;
+            // The slope along the direction: the gradient's, less the predicted links' model
+            // forces (they carry none yet).
+            let slope_of = |work: &[ForceScratch], c1: &[f64]| -> f64 {
+                let s: f64 = work
+                    .iter()
+                    .map(|w| w.window.covered().iter().map(|&i| w.grad[i].dot(&w.dir[i])).sum::<f64>())
+                    .sum();
+                s + (0..nl).filter(|&l| force[l] < 0.0).map(|l| force[l] * c1[l]).sum::<f64>()
+            };
+            let mut slope = slope_of(&work, &c1);
+            if ahead && !(slope < 0.0) {
+                // The model's direction does not descend: the plain Newton direction instead.
+                for w in work.iter_mut() {
+                    std::mem::swap(&mut w.dir, &mut w.fallback);
                 }
+                closure_rate(&work, &mut c1);
+                slope = slope_of(&work, &c1);
+            }
+            if predicted && !(slope < 0.0) {
+                // Not a descent direction after all: take the plain Newton step instead.
+                continue;
             }
             if !(slope < 0.0) {
                 break;
@@ -476,6 +603,9 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                 s
             };
             let alpha = line_root(slope, |a| derivative(a, &mut work, veh));
+            if ahead && alpha < AHEAD_MIN_STEP {
+                look_ahead = false;
+            }
             for (w, &v) in work.iter_mut().zip(&involved) {
                 let u = &veh[v].u;
                 for &i in w.window.covered() {
@@ -529,4 +659,92 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
         vs.scratch = w;
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::equilibrium::tests::box_vehicle;
+    use crate::law::SpringHistory;
+    use crate::model::ModelSettings;
+
+    /// A look-ahead direction is the Newton direction of the model in which the shifted links are
+    /// switched: the Woodbury identity on the windows' factors gives what a dense solve of that
+    /// model's system gives.
+    #[test]
+    fn a_shifted_direction_solves_the_switched_model() {
+        let settings = ModelSettings { nodes: 16, corner_angle_deg: 30.0, rod_slack_m: 5e-4 };
+        let model = VehicleModel::build(&box_vehicle(1.0e6, 0.5), &settings, "v").expect("model");
+        let n = model.node_count();
+        let h = SpringHistory::default();
+        let branches: Vec<SpringBranches> = model
+            .springs
+            .iter()
+            .map(|s| SpringBranches::new(&model.laws[s.law], &model.tangential_laws[s.law], &h))
+            .collect();
+        let sp = Springs { model: &model, branches: &branches };
+        // A dent: some rods stretched (coupled blocks), others slack.
+        let u: Vec<V2> =
+            (0..n).map(|i| V2::new(-0.03 * (i as f64 * 0.8).sin().abs(), 0.004 * (i as f64).cos())).collect();
+        let mut cache = GradientCache::new(n);
+        cache.compute_all(&sp, &u);
+        assert!(cache.hess.upper.iter().any(|b| *b != nalgebra::Matrix2::zeros()), "some rods couple nodes");
+        let entries = [
+            Entry { link: 0, veh: 0, node: 1, g: V2::new(-1.0, 0.0) },
+            Entry { link: 1, veh: 0, node: 2, g: V2::new(-0.6, 0.8) },
+            Entry { link: 1, veh: 0, node: 3, g: V2::new(0.3, -0.2) },
+            Entry { link: 2, veh: 0, node: 9, g: V2::new(0.0, 1.0) },
+        ];
+        let mut w = ForceScratch::default();
+        w.reset(&u);
+        w.entries.extend_from_slice(&entries);
+        w.links = vec![(0, 0..1), (1, 1..3), (2, 3..4)];
+        let grad: Vec<V2> = (0..n).map(|i| cache.grad[i] - V2::new(100.0 * i as f64, -50.0)).collect();
+        w.seed.iter_mut().for_each(|s| *s = true);
+        assert!(w.window.refactor(&cache.hess, &w.seed));
+        let rhs: Vec<V2> = grad.iter().map(|g| -g).collect();
+        w.window.solve_into(&rhs, &mut w.dir0);
+        let kappa = 1e8;
+        let active = [0, 1];
+        let shift = [(1, -2000.0), (2, 700.0)];
+        let mut wb = Woodbury::default();
+        wb.new_windows(3);
+        let mut work = vec![w];
+        assert!(wb.direction(&mut work, &active, &shift, kappa));
+        // The same model, dense: H + κ Σ_active g gᵀ, and the applied forces shifted by Δf g.
+        let mut m = DMatrix::<f64>::zeros(2 * n, 2 * n);
+        for i in 0..n {
+            let j = (i + 1) % n;
+            let (d, up) = (cache.hess.diag[i], cache.hess.upper[i]);
+            for (a, b) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+                m[(2 * i + a, 2 * i + b)] += d[(a, b)];
+                m[(2 * i + a, 2 * j + b)] += up[(a, b)];
+                m[(2 * j + b, 2 * i + a)] += up[(a, b)];
+            }
+        }
+        let g_of = |l: usize| {
+            let mut g = DVector::<f64>::zeros(2 * n);
+            for e in entries.iter().filter(|e| e.link == l) {
+                g[2 * e.node] += e.g.x;
+                g[2 * e.node + 1] += e.g.y;
+            }
+            g
+        };
+        for &l in &active {
+            let g = g_of(l);
+            m += &g * g.transpose() * kappa;
+        }
+        let mut r = DVector::<f64>::from_iterator(2 * n, rhs.iter().flat_map(|v| [v.x, v.y]));
+        for &(l, df) in &shift {
+            r += g_of(l) * df;
+        }
+        let dense = m.lu().solve(&r).expect("regular");
+        let scale = dense.amax();
+        assert!(scale > 0.0);
+        for i in 0..n {
+            let d = work[0].dir[i];
+            let gap = (d.x - dense[2 * i]).abs().max((d.y - dense[2 * i + 1]).abs());
+            assert!(gap <= 1e-9 * scale, "node {i}: {d:?} against {}, {}", dense[2 * i], dense[2 * i + 1]);
+        }
+    }
 }
