@@ -31,9 +31,9 @@
 //! factors are reused); the line search still follows the true function, and a direction that
 //! does not descend it is replaced by the first one, and one that the line search cuts short ends
 //! the looking ahead for the rest of the update (`AHEAD_MIN_STEP`). On the example impact this
-//! cut the Newton iterations from 288 to 230 and the instructions by 12 % (2 % in its run-out); a
-//! second round of looking ahead gained nothing, nor did looking ahead only at links switching on
-//! (280 iterations) or only at links switching off (249).
+//! cut the Newton iterations from 288 to 230 and the run's instructions by 13 % (2 % in its
+//! run-out); a second round of looking ahead gained nothing, nor did looking ahead only at links
+//! switching on (280 iterations) or only at links switching off (249), nor at rods going taut.
 
 use nalgebra::{Cholesky, DMatrix, DVector};
 
