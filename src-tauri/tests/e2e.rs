@@ -242,7 +242,7 @@ async fn an_expert_sets_up_runs_and_reads_a_case() -> Result<(), E> {
     let c = connect(&app, port).await?;
     let result = async {
         find(&c, "#app-ready").await?;
-        println!("cold start to an interactive case list: {:.2} s", started.elapsed().as_secs_f64());
+        cold_start(&c, &app, started).await?;
         walk(&c, tmp.path()).await
     }
     .await;
@@ -255,6 +255,56 @@ async fn an_expert_sets_up_runs_and_reads_a_case() -> Result<(), E> {
     }
     c.close().await?;
     result
+}
+
+/// Prints the cold start from the app's process start to the page's `app-ready` mark (the case
+/// list on screen), with its phases, and the time from asking WebDriver for a session, which adds
+/// tauri-driver's and WebKitWebDriver's own start-up. Both ends are read where they happened, not
+/// when this test's polling saw them: the process start from `/proc` (10 ms ticks), the page's
+/// times from its Performance API.
+async fn cold_start(c: &Client, app: &Path, asked: Instant) -> Result<(), E> {
+    let asked_ago_s = asked.elapsed().as_secs_f64();
+    let page = c
+        .execute(
+            "const n = performance.getEntriesByType('navigation')[0]; \
+             const r = performance.getEntriesByName('app-ready')[0]; \
+             return [performance.timeOrigin + performance.now(), performance.timeOrigin, \
+                     n ? n.domContentLoadedEventEnd : -1, r ? r.startTime : -1];",
+            vec![],
+        )
+        .await?;
+    let [now_ms, origin_ms, loaded_ms, ready_ms]: [f64; 4] = serde_json::from_value(page)?;
+    if ready_ms < 0.0 {
+        return Err("the page has no app-ready mark".into());
+    }
+    let start_ms = now_ms - 1e3 * process_age_s(app)?;
+    let s = |ms: f64| ms / 1e3;
+    println!(
+        "cold start to an interactive case list: {:.2} s from the app's process start \
+         (page navigation began at {:.2} s, its DOM loaded at {:.2} s); {:.2} s from asking WebDriver for a session",
+        s(origin_ms + ready_ms - start_ms),
+        s(origin_ms - start_ms),
+        s(origin_ms + loaded_ms - start_ms),
+        asked_ago_s - s(now_ms - origin_ms - ready_ms),
+    );
+    Ok(())
+}
+
+/// How long ago the (only) running process of the binary `app` started, from `/proc`.
+fn process_age_s(app: &Path) -> Result<f64, E> {
+    let app = app.canonicalize()?;
+    let pid = std::fs::read_dir("/proc")?
+        .filter_map(|e| e.ok()?.file_name().to_str()?.parse::<u32>().ok())
+        .find(|pid| std::fs::read_link(format!("/proc/{pid}/exe")).is_ok_and(|exe| exe == app))
+        .ok_or("the app's process is not in /proc")?;
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat"))?;
+    let uptime = std::fs::read_to_string("/proc/uptime")?;
+    // Fields after the command name in parentheses: the start time is field 22, the 20th here.
+    let ticks: f64 =
+        stat.rsplit_once(')').ok_or("/proc stat")?.1.split_whitespace().nth(19).ok_or("/proc stat")?.parse()?;
+    let hz: f64 = String::from_utf8(Command::new("getconf").arg("CLK_TCK").output()?.stdout)?.trim().parse()?;
+    let up_s: f64 = uptime.split_whitespace().next().ok_or("/proc/uptime")?.parse()?;
+    Ok(up_s - ticks / hz)
 }
 
 async fn walk(c: &Client, tmp: &Path) -> Result<(), E> {
@@ -456,7 +506,10 @@ async fn walk(c: &Client, tmp: &Path) -> Result<(), E> {
     .await?;
     let at = at.get();
     c.execute(
-        "window.__frames = []; window.__stop = false; \
+        "window.__frames = []; window.__stop = false; window.__down = null; window.__up = null; \
+         const svg = document.querySelector('#scene-svg'); \
+         svg.addEventListener('pointerdown', () => { window.__down ??= performance.now(); }, { capture: true }); \
+         svg.addEventListener('pointerup', () => { window.__up ??= performance.now(); }, { capture: true }); \
          const f = (t) => { window.__frames.push(t); if (!window.__stop) requestAnimationFrame(f); }; \
          requestAnimationFrame(f);",
         vec![],
@@ -470,10 +523,24 @@ async fn walk(c: &Client, tmp: &Path) -> Result<(), E> {
     }
     mouse = mouse.then(PointerAction::Up { button: MOUSE_BUTTON_LEFT });
     c.perform_actions(mouse).await?;
-    let frames: Vec<f64> =
-        serde_json::from_value(c.execute("window.__stop = true; return window.__frames;", vec![]).await?)?;
-    let worst = frames.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
-    println!("dragging a vehicle among three: {} frames, longest {worst:.1} ms", frames.len());
+    // Two more frames before the recorder stops: the one after pointer-up shows the committed move
+    // (the scene's state, the panels and the undo list rendered again), and a user sees it too.
+    let (frames, down, up): (Vec<f64>, f64, f64) = serde_json::from_value(
+        c.execute(
+            "return new Promise(done => requestAnimationFrame(() => requestAnimationFrame(() => { \
+               window.__stop = true; done([window.__frames, window.__down, window.__up]); })));",
+            vec![],
+        )
+        .await?,
+    )?;
+    let moving = frames.windows(2).filter(|w| w[1] <= up).map(|w| w[1] - w[0]).fold(0.0, f64::max);
+    let release = frames.windows(2).find(|w| w[1] > up).map(|w| w[1] - w[0]).ok_or("no frame after pointer-up")?;
+    println!(
+        "dragging a vehicle among three: {} frames over {:.0} ms of pointer moves, longest {moving:.1} ms; \
+         the frame that shows the committed move {release:.1} ms",
+        frames.len(),
+        up - down
+    );
     // The move is committed on pointer-up and shown at the next render.
     let x_field = r#"div[data-vehicle-panel="golf"] input[name=x_m]"#;
     let moved = wait_for("the dragged golf's x to grow past 0.5 m", || async {

@@ -20,6 +20,12 @@ export function App() {
     appInfo().then(setInfo, () => {});
   }, []);
 
+  // A User Timing mark once the case list is on screen and answers clicks: the end of a cold
+  // start, which the end-to-end test times from the app's process start.
+  useEffect(() => {
+    if (ready) performance.mark('app-ready');
+  }, [ready]);
+
   const go = (r: Route) => {
     clearError();
     setRoute(r);
