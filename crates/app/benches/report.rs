@@ -6,6 +6,11 @@ use recontour_app::{add_photo, demo, photos, reports};
 use recontour_photo::synthetic;
 use recontour_store::Store;
 
+/// The allocator of the product's binaries (see the workspace's `mimalloc` dependency), so that
+/// the figures are theirs.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn bench(c: &mut Criterion) {
     let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().expect("runtime");
     let dir = tempfile::tempdir().expect("tmp");

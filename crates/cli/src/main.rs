@@ -6,6 +6,11 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+/// mimalloc instead of glibc's malloc: the engine allocates small vectors every step (see the
+/// workspace's `mimalloc` dependency).
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// `println!` that ends the program quietly when standard output is closed (`recontour … | head`)
 /// instead of panicking.
 macro_rules! say {

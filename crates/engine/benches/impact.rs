@@ -6,6 +6,11 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use recontour_engine::{NoObserver, RunOptions, simulate};
 
+/// The allocator of the product's binaries (see the workspace's `mimalloc` dependency), so that
+/// the figures are theirs.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn oblique(road_friction: f64) -> recontour_engine::Scenario {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/scenarios/oblique-offset.json");
     let text = std::fs::read_to_string(path).expect("example scenario");

@@ -5,6 +5,11 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use recontour_store::{CaseFields, CaseFilter, NewPhoto, PhotoMeta, Store};
 
+/// The allocator of the product's binaries (see the workspace's `mimalloc` dependency), so that
+/// the figures are theirs.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn bench(c: &mut Criterion) {
     let rt = tokio::runtime::Builder::new_multi_thread().worker_threads(1).enable_all().build().expect("runtime");
     let dir = tempfile::tempdir().expect("tmp");
