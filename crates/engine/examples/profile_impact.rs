@@ -4,6 +4,12 @@
 
 use recontour_engine::{NoObserver, RunOptions, simulate};
 
+/// The allocator of the product's binaries (see the workspace's `mimalloc` dependency), so that
+/// the instruction counts are theirs: with glibc's malloc the run-out here counted 2.4 % more
+/// (allocating and freeing 3.6 % of it).
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let which = args.get(1).map(String::as_str).unwrap_or("impact");

@@ -234,23 +234,25 @@ impl Windowed {
                 self.chains.push((0, n, ChainFactor::Many(fac)));
             }
         } else {
-            // Start each chain just after an uncoupled edge.
+            // Start each chain just after an uncoupled edge; one pass finds the chains and
+            // whether each holds a seed.
             let start = self.coupled.iter().position(|c| !c).map_or(0, |k| ring_next(k, n));
-            let mut k = 0;
-            while k < n {
-                let first = ring_add(start, k, n);
-                let mut len = 1;
-                while k + 1 < n && self.coupled[ring_add(start, k, n)] {
-                    k += 1;
-                    len += 1;
+            let (mut first, mut len, mut seeded) = (start, 0, false);
+            let mut i = start;
+            for _ in 0..n {
+                len += 1;
+                seeded |= seed[i];
+                let next = ring_next(i, n);
+                if !self.coupled[i] {
+                    if seeded {
+                        let Some(f) = self.chain_factor(h, first, len) else {
+                            return false;
+                        };
+                        self.chains.push((first, len, f));
+                    }
+                    (first, len, seeded) = (next, 0, false);
                 }
-                k += 1;
-                if (0..len).any(|p| seed[ring_add(first, p, n)]) {
-                    let Some(f) = self.chain_factor(h, first, len) else {
-                        return false;
-                    };
-                    self.chains.push((first, len, f));
-                }
+                i = next;
             }
         }
         for (c, &(first, len, _)) in self.chains.iter().enumerate() {

@@ -145,6 +145,12 @@ impl Workspace {
 /// A cache kept across calls ([`GradientCache::sync`]) also remembers the displacement and the
 /// spring laws each node was evaluated with, so the next call evaluates only the nodes that
 /// changed since: between two steps that is the dent, not the contour.
+///
+/// The terms are stored node by node ([`NodeTerms`]) and the moved nodes are taken as runs of
+/// consecutive nodes, the shape a Newton step's windows have: a run's springs, then the rods from
+/// the node before it to its last node, then the sums of the nodes from the one before it to the
+/// one after it. With a vector per kind of term and a dirty flag per node and rod, the
+/// bookkeeping cost about 300 instructions per node moved, as much as evaluating its springs.
 #[derive(Clone, Debug, Default)]
 pub struct GradientCache {
     /// Which slope a spring on its kink contributes to the tangent (see `Springs::spring_tangent`).
@@ -154,17 +160,24 @@ pub struct GradientCache {
     laws: Vec<[f64; 3]>,
     /// Whether every term has been evaluated once.
     valid: bool,
-    spring_g: Vec<V2>,
-    /// Magnitude of each spring's normal force.
-    spring_f: Vec<f64>,
-    spring_h: Vec<Matrix2<f64>>,
-    rod_g: Vec<Option<V2>>,
-    rod_h: Vec<Option<Matrix2<f64>>>,
+    terms: Vec<NodeTerms>,
     /// Gradient of the internal energy (no applied forces).
     pub grad: Vec<V2>,
     pub hess: BlockCyclic,
-    node_dirty: Vec<bool>,
-    rod_dirty: Vec<bool>,
+    /// The runs of the nodes being refreshed (first node, length), kept for their storage.
+    runs: Vec<(usize, usize)>,
+}
+
+/// One node's terms: those of its two springs and of the rod from it to the next node.
+#[derive(Clone, Copy, Debug, Default)]
+struct NodeTerms {
+    spring_g: [V2; 2],
+    /// Magnitude of each spring's normal force.
+    spring_f: [f64; 2],
+    spring_h: [Matrix2<f64>; 2],
+    /// The rod's force on the next node if it is stretched, and its tangent block if it is taut.
+    rod_g: Option<V2>,
+    rod_h: Option<Matrix2<f64>>,
 }
 
 impl GradientCache {
@@ -180,15 +193,10 @@ impl GradientCache {
             at: Vec::new(),
             laws: Vec::new(),
             valid: false,
-            spring_f: vec![0.0; 2 * n],
-            spring_g: vec![V2::zeros(); 2 * n],
-            spring_h: vec![Matrix2::zeros(); 2 * n],
-            rod_g: vec![None; n],
-            rod_h: vec![None; n],
+            terms: vec![NodeTerms::default(); n],
             grad: vec![V2::zeros(); n],
             hess: BlockCyclic::zeros(n),
-            node_dirty: vec![false; n],
-            rod_dirty: vec![false; n],
+            runs: Vec::new(),
         }
     }
 
@@ -202,9 +210,9 @@ impl GradientCache {
         self.at.resize(n, V2::zeros());
         self.laws.clear();
         self.laws.extend(sp.branches.iter().map(law_key));
-        self.node_dirty.iter_mut().for_each(|x| *x = true);
-        self.rod_dirty.iter_mut().for_each(|x| *x = true);
-        self.refresh(sp, u, 0..n);
+        self.runs.clear();
+        self.runs.push((0, n));
+        self.refresh(sp, u);
         self.valid = true;
     }
 
@@ -233,69 +241,99 @@ impl GradientCache {
     /// since the last evaluation).
     pub fn update(&mut self, sp: &Springs, u: &[V2], moved: &[usize]) {
         let n = u.len();
-        for &i in moved {
-            self.node_dirty[i] = true;
-            self.rod_dirty[i] = true;
-            self.rod_dirty[ring_prev(i, n)] = true;
+        self.runs.clear();
+        if moved.windows(2).all(|w| w[0] < w[1]) {
+            push_runs(&mut self.runs, moved.iter().copied(), n);
+        } else {
+            // Not the windows' ascending order (no caller hands over such a list today).
+            let mut sorted = moved.to_vec();
+            sorted.sort_unstable();
+            sorted.dedup();
+            push_runs(&mut self.runs, sorted.into_iter(), n);
         }
-        self.refresh(sp, u, moved.iter().copied());
+        self.refresh(sp, u);
     }
 
-    fn refresh(&mut self, sp: &Springs, u: &[V2], moved: impl Iterator<Item = usize> + Clone) {
+    /// Evaluates the springs of the nodes in `self.runs`, the rods with an end among them, and
+    /// the sums of every node those touch.
+    fn refresh(&mut self, sp: &Springs, u: &[V2]) {
         let n = u.len();
-        for i in moved.clone() {
-            if self.node_dirty[i] {
-                for s in [2 * i, 2 * i + 1] {
-                    (self.spring_g[s], self.spring_f[s], self.spring_h[s]) = sp.spring_terms(s, u[i], self.unloading);
+        let unloading = self.unloading;
+        for &(first, len) in &self.runs {
+            let mut i = first;
+            for _ in 0..len {
+                let t = &mut self.terms[i];
+                for (k, s) in [2 * i, 2 * i + 1].into_iter().enumerate() {
+                    (t.spring_g[k], t.spring_f[k], t.spring_h[k]) = sp.spring_terms(s, u[i], unloading);
                 }
-            }
-            if let Some(a) = self.at.get_mut(i) {
-                *a = u[i];
-            }
-            for k in [ring_prev(i, n), i] {
-                if self.rod_dirty[k] {
-                    (self.rod_g[k], self.rod_h[k]) = sp.rod_terms(k, u);
-                    self.hess.upper[k] = Matrix2::zeros();
-                    if let Some(kb) = self.rod_h[k] {
-                        self.hess.upper[k] -= kb;
-                    }
-                    self.rod_dirty[k] = false;
-                    // Both ends of a rod see its force.
-                    self.node_dirty[k] = true;
-                    self.node_dirty[ring_next(k, n)] = true;
+                if let Some(a) = self.at.get_mut(i) {
+                    *a = u[i];
                 }
+                i = ring_next(i, n);
+            }
+            // The rods from the node before the run to its last node (every rod of a whole ring).
+            let mut k = ring_prev(first, n);
+            for _ in 0..(len + 1).min(n) {
+                let t = &mut self.terms[k];
+                (t.rod_g, t.rod_h) = sp.rod_terms(k, u);
+                self.hess.upper[k] = Matrix2::zeros();
+                if let Some(kb) = t.rod_h {
+                    self.hess.upper[k] -= kb;
+                }
+                k = ring_next(k, n);
             }
         }
-        // Assemble every node that one of the new terms touches: springs of the node, then the
-        // rods in the order the loop over rods meets them (rod i-1 before rod i, except at node 0).
-        for i in moved.flat_map(|i| [ring_prev(i, n), i, ring_next(i, n)]) {
-            if !self.node_dirty[i] {
-                continue;
-            }
-            self.node_dirty[i] = false;
-            let (first, second) = if i == 0 { (0, n - 1) } else { (i - 1, i) };
-            let mut g = -V2::zeros() + self.spring_g[2 * i] + self.spring_g[2 * i + 1];
-            let mut h = Matrix2::zeros() + self.spring_h[2 * i] + self.spring_h[2 * i + 1];
-            for k in [first, second] {
-                if let Some(f) = self.rod_g[k] {
-                    if k == i {
-                        g -= f;
-                    } else {
-                        g += f;
+        // Every node one of the new terms touches: springs of the node, then the rods in the
+        // order the loop over rods meets them (rod i-1 before rod i, except at node 0). A node
+        // between two runs is summed twice, to the same value.
+        for &(first, len) in &self.runs {
+            let mut i = ring_prev(first, n);
+            for _ in 0..(len + 2).min(n) {
+                let t = &self.terms[i];
+                let mut g = -V2::zeros() + t.spring_g[0] + t.spring_g[1];
+                let mut h = Matrix2::zeros() + t.spring_h[0] + t.spring_h[1];
+                let prev = &self.terms[ring_prev(i, n)];
+                let (first_rod, second_rod) = if i == 0 { (t, prev) } else { (prev, t) };
+                for (r, is_own) in [(first_rod, i == 0), (second_rod, i != 0)] {
+                    if let Some(f) = r.rod_g {
+                        if is_own {
+                            g -= f;
+                        } else {
+                            g += f;
+                        }
+                    }
+                    if let Some(kb) = r.rod_h {
+                        h += kb;
                     }
                 }
-                if let Some(kb) = self.rod_h[k] {
-                    h += kb;
-                }
+                self.grad[i] = g;
+                self.hess.diag[i] = h;
+                i = ring_next(i, n);
             }
-            self.grad[i] = g;
-            self.hess.diag[i] = h;
         }
     }
 
     /// The largest spring force (a force magnitude typical of the state).
     pub fn max_spring_force(&self) -> f64 {
-        self.spring_f.iter().copied().fold(0.0, f64::max)
+        self.terms.iter().flat_map(|t| t.spring_f).fold(0.0, f64::max)
+    }
+}
+
+/// Appends the runs of consecutive nodes of the ring of `n` that the ascending `nodes` make up
+/// (first node, length); a run through node 0 is one run, starting at its first node before 0.
+fn push_runs(runs: &mut Vec<(usize, usize)>, nodes: impl Iterator<Item = usize>, n: usize) {
+    for i in nodes {
+        match runs.last_mut() {
+            Some((first, len)) if *first + *len == i => *len += 1,
+            _ => runs.push((i, 1)),
+        }
+    }
+    if runs.len() > 1 {
+        let (last_first, last_len) = runs[runs.len() - 1];
+        if runs[0].0 == 0 && last_first + last_len == n {
+            runs.pop();
+            runs[0] = (last_first, last_len + runs[0].1);
+        }
     }
 }
 
@@ -822,6 +860,42 @@ pub(crate) mod tests {
         assert_eq!(kept.hess.diag, fresh_cache.hess.diag);
         assert_eq!(kept.hess.upper, fresh_cache.hess.upper);
         assert_eq!(kept.max_spring_force().to_bits(), fresh_cache.max_spring_force().to_bits());
+    }
+
+    /// Runs of moved nodes: across node 0, all but one node, the whole ring, and a list out of
+    /// order with repeats each give what a fresh evaluation gives.
+    #[test]
+    fn updates_over_any_runs_equal_a_fresh_cache_bitwise() {
+        let model = sheared_box(30);
+        let n = model.node_count();
+        let branches = fresh(&model);
+        let sp = Springs { model: &model, branches: &branches };
+        let mut u: Vec<V2> =
+            (0..n).map(|i| V2::new(-0.02 * (i as f64 * 0.7).sin().abs(), 0.01 * (i as f64).cos())).collect();
+        let mut kept = GradientCache::new(n);
+        kept.compute_all(&sp, &u);
+        let all_but_one: Vec<usize> = (0..n).filter(|&i| i != 5).collect();
+        let whole: Vec<usize> = (0..n).collect();
+        for moved in [vec![n - 2, n - 1, 0, 1], vec![0, 1, 2, n - 1], all_but_one, whole, vec![9, 2, 9, 3, 20]] {
+            for &i in &moved {
+                u[i] += V2::new(-0.004, 0.001 * i as f64);
+            }
+            kept.update(&sp, &u, &moved);
+            let mut fresh_cache = GradientCache::new(n);
+            fresh_cache.compute_all(&sp, &u);
+            assert_eq!(kept.grad, fresh_cache.grad, "moved {moved:?}");
+            assert_eq!(kept.hess.diag, fresh_cache.hess.diag, "moved {moved:?}");
+            assert_eq!(kept.hess.upper, fresh_cache.hess.upper, "moved {moved:?}");
+        }
+        // And a fresh cache is the plain sum over springs and rods.
+        let (mut g, mut h) = (vec![V2::zeros(); n], BlockCyclic::zeros(n));
+        sp.internal_gradient(&u, &mut g, &mut h, &vec![V2::zeros(); n]);
+        assert_eq!(kept.grad, g);
+        assert_eq!(kept.hess.diag, h.diag);
+        assert_eq!(kept.hess.upper, h.upper);
+        let mut runs = Vec::new();
+        push_runs(&mut runs, [0, 1, 4, n - 2, n - 1].into_iter(), n);
+        assert_eq!(runs, vec![(n - 2, 4), (4, 1)], "the run through node 0 is one run");
     }
 
     /// The line search's slope is the derivative of the energy along the line (central
