@@ -146,11 +146,12 @@ impl Workspace {
 /// spring laws each node was evaluated with, so the next call evaluates only the nodes that
 /// changed since: between two steps that is the dent, not the contour.
 ///
-/// The terms are stored node by node ([`NodeTerms`]) and the moved nodes are taken as runs of
+/// The terms are stored node by node (`NodeTerms`) and the moved nodes are taken as runs of
 /// consecutive nodes, the shape a Newton step's windows have: a run's springs, then the rods from
 /// the node before it to its last node, then the sums of the nodes from the one before it to the
-/// one after it. With a vector per kind of term and a dirty flag per node and rod, the
-/// bookkeeping cost about 300 instructions per node moved, as much as evaluating its springs.
+/// one after it. Kept as a vector per kind of term, with a dirty flag per node and per rod, the
+/// bookkeeping cost about 300 instructions per node moved (callgrind, stop 31), as much as
+/// evaluating the node's springs.
 #[derive(Clone, Debug, Default)]
 pub struct GradientCache {
     /// Which slope a spring on its kink contributes to the tangent (see `Springs::spring_tangent`).
