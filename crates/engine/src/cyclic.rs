@@ -184,7 +184,6 @@ pub struct Windowed {
     /// Open chains' factors, chain after chain, per node: pivot inverse, eliminated coupling to
     /// the next node, coupling to the previous node (`H(i, i-1)`).
     open: Vec<(M2, M2, M2)>,
-    coupled: Vec<bool>,
     sub_rhs: Vec<V>,
 }
 
@@ -212,53 +211,60 @@ impl Windowed {
     /// if one of them is singular.
     pub fn refactor(&mut self, h: &BlockCyclic, seed: &[bool]) -> bool {
         let n = h.len();
-        self.n = n;
         for (_, _, f) in self.chains.drain(..) {
             if let ChainFactor::Many(fac) = f {
                 self.pool.push(fac);
             }
         }
-        self.chain_of.clear();
-        self.chain_of.resize(n, usize::MAX);
+        if self.n == n && self.chain_of.len() == n {
+            for &i in &self.covered {
+                self.chain_of[i] = usize::MAX;
+            }
+        } else {
+            self.chain_of.clear();
+            self.chain_of.resize(n, usize::MAX);
+        }
+        self.n = n;
         self.covered.clear();
         self.open.clear();
-        self.coupled.clear();
-        self.coupled.extend(h.upper.iter().map(|u| *u != M2::zeros()));
-        if self.coupled.iter().all(|c| *c) {
-            if seed.iter().any(|s| *s) {
+        // Each chain is found by walking from a seed to the slack rods on either side of it, so
+        // the work follows the chains, not the ring: a long contact's windows cover a fifth of it.
+        // (Entry by entry: nalgebra's matrix equality compares through iterators.)
+        let coupled = |i: usize| h.upper[i].as_slice().iter().any(|x| *x != 0.0);
+        for s in 0..n {
+            if !seed[s] || self.chain_of[s] != usize::MAX {
+                continue;
+            }
+            let mut first = s;
+            let mut len = 1;
+            while len < n && coupled(ring_prev(first, n)) {
+                first = ring_prev(first, n);
+                len += 1;
+            }
+            let chain = if len == n && coupled(ring_prev(first, n)) {
+                // Every rod couples: the whole ring, closed.
                 let mut fac = self.pool.pop().unwrap_or_default();
                 if !factor_into(&h.diag, &h.upper, &mut fac) {
                     self.pool.push(fac);
                     return false;
                 }
-                self.chains.push((0, n, ChainFactor::Many(fac)));
-            }
-        } else {
-            // Start each chain just after an uncoupled edge; one pass finds the chains and
-            // whether each holds a seed.
-            let start = self.coupled.iter().position(|c| !c).map_or(0, |k| ring_next(k, n));
-            let (mut first, mut len, mut seeded) = (start, 0, false);
-            let mut i = start;
-            for _ in 0..n {
-                len += 1;
-                seeded |= seed[i];
-                let next = ring_next(i, n);
-                if !self.coupled[i] {
-                    if seeded {
-                        let Some(f) = self.chain_factor(h, first, len) else {
-                            return false;
-                        };
-                        self.chains.push((first, len, f));
-                    }
-                    (first, len, seeded) = (next, 0, false);
+                (0, n, ChainFactor::Many(fac))
+            } else {
+                let mut last = s;
+                while len < n && coupled(last) {
+                    last = ring_next(last, n);
+                    len += 1;
                 }
-                i = next;
+                let Some(f) = self.chain_factor(h, first, len) else {
+                    return false;
+                };
+                (first, len, f)
+            };
+            let c = self.chains.len();
+            for p in 0..chain.1 {
+                self.chain_of[ring_add(chain.0, p, n)] = c;
             }
-        }
-        for (c, &(first, len, _)) in self.chains.iter().enumerate() {
-            for p in 0..len {
-                self.chain_of[ring_add(first, p, n)] = c;
-            }
+            self.chains.push(chain);
         }
         self.covered.extend((0..n).filter(|&i| self.chain_of[i] != usize::MAX));
         true
@@ -317,17 +323,27 @@ impl Windowed {
         self.sub_rhs = scratch;
     }
 
-    /// Solves only on the chains that hold one of `nodes`, into `out` (which must be zero off
-    /// those chains): for a right-hand side that vanishes elsewhere, the other chains' part of
-    /// the solution is zero.
-    pub fn solve_touching(&mut self, nodes: impl Iterator<Item = usize> + Clone, rhs: &[V], out: &mut [V]) {
+    /// Solves on active chain `c` only, into `out`, writing every node of the chain and no other:
+    /// for a right-hand side that vanishes off the chain, the rest of the solution is zero. The
+    /// force solve's per-link columns have one or two non-zero entries, on one or two chains.
+    pub fn solve_on_chain(&mut self, c: usize, rhs: &[V], out: &mut [V]) {
         let mut scratch = std::mem::take(&mut self.sub_rhs);
-        for c in 0..self.chains.len() {
-            if nodes.clone().any(|i| self.chain_of[i] == c) {
-                self.solve_chain(c, rhs, out, &mut scratch);
-            }
-        }
+        self.solve_chain(c, rhs, out, &mut scratch);
         self.sub_rhs = scratch;
+    }
+
+    /// The active chain holding node `i`, if any (an index for [`Windowed::solve_on_chain`] and
+    /// [`Windowed::chain_nodes`]).
+    pub fn chain_of(&self, i: usize) -> Option<usize> {
+        self.chain_of.get(i).copied().filter(|c| *c != usize::MAX)
+    }
+
+    /// The nodes of active chain `c`, as two ranges of node indices (the second is empty unless
+    /// the chain runs through node 0): loops over one chain's nodes run over slices.
+    pub fn chain_nodes(&self, c: usize) -> [std::ops::Range<usize>; 2] {
+        let (first, len) = (self.chains[c].0, self.chains[c].1);
+        let end = first + len;
+        if end <= self.n { [first..end, 0..0] } else { [first..self.n, 0..end - self.n] }
     }
 
     fn solve_chain(&self, c: usize, rhs: &[V], out: &mut [V], scratch: &mut Vec<V>) {
@@ -474,6 +490,70 @@ mod tests {
             let y = win.solve(&b);
             for i in 0..n {
                 assert!((x[i] - y[i]).norm() < 1e-10, "n={n} i={i}");
+            }
+        }
+    }
+
+    /// The windows are the chains of coupled rods that hold a seed, found from the seeds: the
+    /// whole ring when every rod couples, an open chain round the ring when one rod is slack, a
+    /// chain through node 0, single nodes and pairs; each solve matches the full one.
+    #[test]
+    fn windows_follow_the_coupled_rods_from_the_seeds() {
+        let n = 12;
+        let ring = |cuts: &[usize]| {
+            let mut h = BlockCyclic::zeros(n);
+            for i in 0..n {
+                let a = i as f64 * 0.7;
+                let dir = V::new(a.cos(), a.sin());
+                let r = (40.0 + i as f64) * dir * dir.transpose() + 4.0 * M2::identity();
+                h.diag[i] += r + M2::new(3.0, 0.2, 0.2, 2.0);
+                h.diag[ring_next(i, n)] += r;
+                if !cuts.contains(&i) {
+                    h.upper[i] -= r;
+                }
+            }
+            h
+        };
+        let cases: [(&[usize], &[usize]); 7] = [
+            (&[], &[5]),
+            (&[n - 1], &[3]),
+            (&[3], &[0, 7]),
+            (&[n - 1, 0], &[0]),
+            (&[2, 3, 9], &[3, 4, 10]),
+            (&[1, 5, 6], &[6, 11]),
+            (&[4, 8], &[]),
+        ];
+        for (cuts, seeds) in cases {
+            let h = ring(cuts);
+            let seed: Vec<bool> = (0..n).map(|i| seeds.contains(&i)).collect();
+            let win = h.factor_active(&seed).expect("definite");
+            // Covered: the nodes joined to a seed by coupled rods, walking either way.
+            let mut expected = vec![false; n];
+            for &s0 in seeds {
+                expected[s0] = true;
+                let (mut i, mut j) = (s0, s0);
+                for _ in 0..n {
+                    if !cuts.contains(&i) {
+                        i = ring_next(i, n);
+                        expected[i] = true;
+                    }
+                    if !cuts.contains(&ring_prev(j, n)) {
+                        j = ring_prev(j, n);
+                        expected[j] = true;
+                    }
+                }
+            }
+            let covered: Vec<usize> = (0..n).filter(|&i| expected[i]).collect();
+            assert_eq!(win.covered(), &covered[..], "cuts {cuts:?}, seeds {seeds:?}");
+            // On the covered chains the windowed solve is the full one.
+            let b: Vec<V> = (0..n)
+                .map(|i| if expected[i] { V::new((i as f64).sin(), (i as f64).cos() + 0.5) } else { V::zeros() })
+                .collect();
+            let mut x = b.clone();
+            h.factor().expect("definite").solve_in_place(&mut x);
+            let y = win.solve(&b);
+            for i in 0..n {
+                assert!((x[i] - y[i]).norm() < 1e-10, "cuts {cuts:?}, seeds {seeds:?}, node {i}");
             }
         }
     }

@@ -35,7 +35,7 @@
 //! run-out); a second round of looking ahead gained nothing, nor did looking ahead only at links
 //! switching on (280 iterations) or only at links switching off (249), nor at rods going taut.
 
-use nalgebra::{Cholesky, DMatrix, DVector};
+use nalgebra::{DMatrix, DVector};
 
 use crate::cyclic::Windowed;
 use crate::equilibrium::{GradientCache, LineTerms, Springs, line_root};
@@ -158,10 +158,12 @@ pub struct ForceScratch {
     dir0: Vec<V2>,
     /// The plain Newton direction while a look-ahead one is tried.
     fallback: Vec<V2>,
-    /// `H⁻¹ g_l` for each of its active links (link, vector); the vectors are reused.
-    z: Vec<(usize, Vec<V2>)>,
-    spare: Vec<Vec<V2>>,
+    /// `H⁻¹ g_l` for each of its active links; the vectors are reused.
+    z: Vec<LinkSolve>,
+    spare: Vec<LinkSolve>,
     gm: Vec<V2>,
+    /// The active chain holding each entry's node, for the current windows.
+    entry_chain: Vec<Option<usize>>,
     /// Rods with an end on an active chain, ascending.
     rods: Vec<usize>,
     trial: Vec<V2>,
@@ -183,12 +185,23 @@ impl ForceScratch {
         }
         self.seed.clear();
         self.seed.resize(n, false);
-        self.spare.extend(self.z.drain(..).map(|(_, zm)| zm));
-        self.spare.retain(|zm| zm.len() == n);
+        self.spare.append(&mut self.z);
+        self.spare.retain(|zs| zs.v.len() == n);
         self.rods.clear();
         self.trial.clear();
         self.trial.extend_from_slice(u);
     }
+}
+
+/// `H⁻¹ g_l` for one link on one vehicle. It is non-zero only on the chains that hold the link's
+/// nodes there (one, or two where an edge's nodes sit either side of a slack rod), so only those
+/// are solved, and the direction's updates run over those chains' nodes instead of every covered
+/// node.
+#[derive(Clone, Debug, Default)]
+struct LinkSolve {
+    link: usize,
+    chains: Vec<usize>,
+    v: Vec<V2>,
 }
 
 /// The links' part of a Newton step, by the Woodbury identity, with its buffers: the system
@@ -202,10 +215,14 @@ struct Woodbury {
     /// columns of the links it adds.
     cols: Vec<f64>,
     have: Vec<bool>,
-    s: DMatrix<f64>,
-    gy: DVector<f64>,
-    t: DVector<f64>,
-    factor: DMatrix<f64>,
+    /// Whether the entries' chains are to be found again (the windows changed).
+    new_chains: bool,
+    /// `1/κ + G_Aᵀ H⁻¹ G_A` over the active links (column-major), its factor, right-hand side and
+    /// solution.
+    s: Vec<f64>,
+    factor: Vec<f64>,
+    gy: Vec<f64>,
+    t: Vec<f64>,
 }
 
 impl Woodbury {
@@ -216,6 +233,7 @@ impl Woodbury {
         self.cols.resize(nl * nl, 0.0);
         self.have.clear();
         self.have.resize(nl, false);
+        self.new_chains = true;
     }
 
     /// Sets each vehicle's `dir` to `(H + κ·G_A·G_Aᵀ)⁻¹·(-grad + Σ Δf_l·g_l)` for the links
@@ -226,6 +244,12 @@ impl Woodbury {
     fn direction(&mut self, work: &mut [ForceScratch], active: &[usize], shift: &[(usize, f64)], kappa: f64) -> bool {
         let nl = self.nl;
         let shifted = |l: usize| shift.binary_search_by_key(&l, |x| x.0).ok().map(|k| shift[k].1);
+        if std::mem::take(&mut self.new_chains) {
+            for w in work.iter_mut() {
+                w.entry_chain.clear();
+                w.entry_chain.extend(w.entries.iter().map(|e| w.window.chain_of(e.node)));
+            }
+        }
         for m in active.iter().copied().chain(shift.iter().map(|x| x.0)) {
             if self.have[m] {
                 continue;
@@ -234,44 +258,46 @@ impl Woodbury {
             let col = &mut self.cols[m * nl..(m + 1) * nl];
             for w in work.iter_mut() {
                 let Ok(k) = w.links.binary_search_by_key(&m, |x| x.0) else { continue };
-                let es = &w.entries[w.links[k].1.clone()];
-                for e in es {
+                let range = w.links[k].1.clone();
+                for e in &w.entries[range.clone()] {
                     w.gm[e.node] += e.g;
                 }
-                let mut zm = w.spare.pop().unwrap_or_else(|| vec![V2::zeros(); w.gm.len()]);
-                zm.iter_mut().for_each(|x| *x = V2::zeros());
-                w.window.solve_touching(es.iter().map(|e| e.node), &w.gm, &mut zm);
-                for e in es {
+                let n = w.gm.len();
+                let mut zs =
+                    w.spare.pop().unwrap_or_else(|| LinkSolve { v: vec![V2::zeros(); n], ..Default::default() });
+                zs.link = m;
+                zs.chains.clear();
+                zs.v.iter_mut().for_each(|x| *x = V2::zeros());
+                for &c in w.entry_chain[range.clone()].iter().flatten() {
+                    if !zs.chains.contains(&c) {
+                        w.window.solve_on_chain(c, &w.gm, &mut zs.v);
+                        zs.chains.push(c);
+                    }
+                }
+                for e in &w.entries[range] {
                     w.gm[e.node] = V2::zeros();
                 }
                 for e in &w.entries {
-                    col[e.link] += e.g.dot(&zm[e.node]);
+                    col[e.link] += e.g.dot(&zs.v[e.node]);
                 }
-                w.z.push((m, zm));
+                w.z.push(zs);
             }
         }
         let na = active.len();
-        // (Resized only when the active set grows or shrinks: nalgebra's resize copies.)
-        if self.s.nrows() != na {
-            self.s = DMatrix::zeros(na, na);
-            self.gy = DVector::zeros(na);
-            self.t = DVector::zeros(na);
-            self.factor = DMatrix::zeros(na, na);
+        self.s.clear();
+        for &m in active {
+            self.s.extend(active.iter().map(|&l| self.cols[m * nl + l]));
         }
-        for (q, &m) in active.iter().enumerate() {
-            for (p, &l) in active.iter().enumerate() {
-                self.s[(p, q)] = self.cols[m * nl + l];
-            }
-            self.s[(q, q)] += 1.0 / kappa;
+        for q in 0..na {
+            self.s[q * na + q] += 1.0 / kappa;
         }
-        self.gy.fill(0.0);
+        self.gy.clear();
+        self.gy.resize(na, 0.0);
         for w in work.iter_mut() {
             w.dir.copy_from_slice(&w.dir0);
-            for (m, zm) in &w.z {
-                if let Some(df) = shifted(*m) {
-                    for &i in w.window.covered() {
-                        w.dir[i] += zm[i] * df;
-                    }
+            for zs in &w.z {
+                if let Some(df) = shifted(zs.link) {
+                    zs.add_to(&w.window, &mut w.dir, df);
                 }
             }
             for (l, r) in &w.links {
@@ -282,34 +308,109 @@ impl Woodbury {
                 }
             }
         }
-        // Factorised in `factor` (handed back by `unpack`), so the loop allocates nothing.
-        if self.factor.nrows() != na {
-            self.factor = DMatrix::zeros(na, na);
-        }
-        self.factor.copy_from(&self.s);
-        self.t.copy_from(&self.gy);
-        match Cholesky::new(std::mem::take(&mut self.factor)) {
-            Some(ch) => {
-                ch.solve_mut(&mut self.t);
-                self.factor = ch.unpack();
-            }
-            None => match self.s.clone().lu().solve(&self.gy) {
-                Some(x) => self.t = x,
+        self.factor.clone_from(&self.s);
+        self.t.clone_from(&self.gy);
+        if !cholesky_solve(&mut self.factor, na, &mut self.t) {
+            let s = DMatrix::from_column_slice(na, na, &self.s);
+            match s.lu().solve(&DVector::from_column_slice(&self.gy)) {
+                Some(x) => self.t.copy_from_slice(x.as_slice()),
                 None => return false,
-            },
+            }
         }
         for w in work.iter_mut() {
-            for (m, zm) in &w.z {
-                if let Ok(p) = active.binary_search(m) {
-                    let tm = self.t[p];
-                    for &i in w.window.covered() {
-                        w.dir[i] -= zm[i] * tm;
-                    }
+            for zs in &w.z {
+                if let Ok(p) = active.binary_search(&zs.link) {
+                    zs.add_to(&w.window, &mut w.dir, -self.t[p]);
                 }
             }
         }
         true
     }
+}
+
+impl LinkSolve {
+    /// `dir += v·a` on the chains where `v` lives.
+    fn add_to(&self, window: &Windowed, dir: &mut [V2], a: f64) {
+        for &c in &self.chains {
+            for r in window.chain_nodes(c) {
+                for (d, z) in dir[r.clone()].iter_mut().zip(&self.v[r]) {
+                    *d += z * a;
+                }
+            }
+        }
+    }
+}
+
+/// Factorises the symmetric positive definite `a` (`n × n`, column-major; its lower triangle is
+/// read and overwritten by the Cholesky factor) and solves `a·x = b` in place of `b`; `false` if
+/// a pivot is not positive. This is the small dense system of the Woodbury identity, one row per
+/// loaded link. It does what nalgebra's `Cholesky::new` and `solve_mut` do on a `DMatrix`, in
+/// the same order, so the numbers are the same to the bit; their generic-size code took 2.7 K
+/// instructions a call for seven links, 2.5 % of the example impact (stop 32).
+/// Factorises the symmetric positive definite `a` (`n × n`, column-major; its lower triangle is
+/// read and overwritten by the Cholesky factor) and solves `a·x = b` in place of `b`; `false` if
+/// a pivot is not positive. This is the small dense system of the Woodbury identity, one row per
+/// loaded link. It does what nalgebra's `Cholesky::new` and `solve_mut` do on a `DMatrix`, in the
+/// same order, so the numbers are the same to the bit, without their generic-size code and the
+/// copies in and out of it (0.7 % of the example impact's instructions, stop 32).
+fn cholesky_solve(a: &mut [f64], n: usize, b: &mut [f64]) -> bool {
+    for j in 0..n {
+        // Column j from row j down, less the columns before it.
+        let (done, rest) = a.split_at_mut(j * n);
+        let col_j = &mut rest[j..n];
+        for k in 0..j {
+            let col_k = &done[k * n + j..(k + 1) * n];
+            let factor = -col_k[0];
+            for (x, l) in col_j.iter_mut().zip(col_k) {
+                *x += factor * l;
+            }
+        }
+        let diag = col_j[0];
+        if diag == 0.0 || !(diag >= 0.0) {
+            return false;
+        }
+        let denom = diag.sqrt();
+        col_j[0] = denom;
+        for x in &mut col_j[1..] {
+            *x /= denom;
+        }
+    }
+    // L y = b, then Lᵀ x = y.
+    for i in 0..n {
+        let col = &a[i * n + i..(i + 1) * n];
+        let coeff = b[i] / col[0];
+        b[i] = coeff;
+        for (x, l) in b[i + 1..n].iter_mut().zip(&col[1..]) {
+            *x += -coeff * l;
+        }
+    }
+    for i in (0..n).rev() {
+        let col = &a[i * n + i..(i + 1) * n];
+        let dot = unrolled_dot(&col[1..], &b[i + 1..n]);
+        b[i] = (b[i] - dot) / col[0];
+    }
+    true
+}
+
+/// The dot product as nalgebra's `dotc` sums a dynamically sized one: eight running sums over
+/// blocks of eight, paired, then the rest in order (see [`cholesky_solve`]).
+fn unrolled_dot(x: &[f64], y: &[f64]) -> f64 {
+    let mut acc = [0.0; 8];
+    let (xs, ys) = (x.chunks_exact(8), y.chunks_exact(8));
+    let (xr, yr) = (xs.remainder(), ys.remainder());
+    for (xb, yb) in xs.zip(ys) {
+        for k in 0..8 {
+            acc[k] += xb[k] * yb[k];
+        }
+    }
+    let mut res = 0.0;
+    for k in 0..4 {
+        res += acc[k] + acc[k + 4];
+    }
+    for (a, b) in xr.iter().zip(yr) {
+        res += a * b;
+    }
+    res
 }
 
 /// Solves for the link forces and the deformed contours. `delta[l]` is link `l`'s intrusion;
@@ -509,7 +610,7 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                 w.dir0.iter_mut().for_each(|d| *d = V2::zeros());
                 w.window.solve_into(&w.rhs, &mut w.dir0);
                 // The windows changed: every `H⁻¹ g_l` is solved again when it is needed.
-                w.spare.extend(w.z.drain(..).map(|(_, zm)| zm));
+                w.spare.append(&mut w.z);
                 let n = w.dir.len();
                 w.rods.clear();
                 for &i in w.window.covered() {
@@ -667,6 +768,33 @@ mod tests {
     use crate::equilibrium::tests::box_vehicle;
     use crate::law::SpringHistory;
     use crate::model::ModelSettings;
+    use nalgebra::Cholesky;
+
+    /// The Woodbury identity's small dense solve gives what nalgebra's Cholesky gives, to the bit,
+    /// for systems smaller and larger than the eight-term blocks of its dot product.
+    #[test]
+    fn the_dense_solve_is_nalgebras_cholesky_to_the_bit() {
+        for n in [1usize, 2, 7, 8, 9, 16, 23] {
+            // A symmetric positive definite matrix with entries of mixed magnitude.
+            let b = DMatrix::<f64>::from_fn(n, n, |i, j| {
+                ((i * 7 + j * 3) as f64 * 0.37).sin() * 10f64.powi((i % 3) as i32)
+            });
+            let a = &b * b.transpose() + DMatrix::<f64>::identity(n, n) * 0.5;
+            let rhs = DVector::<f64>::from_fn(n, |i, _| (i as f64 * 1.3).cos());
+            let expected = Cholesky::new(a.clone()).expect("definite").solve(&rhs);
+            let mut f = a.as_slice().to_vec();
+            let mut x = rhs.as_slice().to_vec();
+            assert!(cholesky_solve(&mut f, n, &mut x));
+            for i in 0..n {
+                assert_eq!(x[i].to_bits(), expected[i].to_bits(), "n = {n}, row {i}");
+            }
+        }
+        // Not definite: refused, as nalgebra refuses it.
+        let mut f = vec![1.0, 2.0, 2.0, 1.0];
+        let mut x = vec![1.0, 1.0];
+        assert!(!cholesky_solve(&mut f, 2, &mut x));
+        assert!(Cholesky::new(DMatrix::from_column_slice(2, 2, &[1.0, 2.0, 2.0, 1.0])).is_none());
+    }
 
     /// A look-ahead direction is the Newton direction of the model in which the shifted links are
     /// switched: the Woodbury identity on the windows' factors gives what a dense solve of that
