@@ -50,14 +50,23 @@ pub fn spring_potential(model: &VehicleModel, sp: &Spring, br: &SpringBranches, 
     sp.width * (br.normal.potential(&model.laws[sp.law], c) + br.t_potential(&model.tangential_laws[sp.law], t))
 }
 
+/// How close to the root of the slope a line search stops, as a fraction of the slope at the
+/// start: the curvature condition of the strong Wolfe conditions with `c₂ = 0.5` (Nocedal and
+/// Wright suggest 0.9 for Newton's method). The next Newton direction corrects what the search
+/// leaves, so a tighter search buys little: 0.1 took 786 Newton iterations and 1,135 slope
+/// evaluations in the benchmark's run-out and 0.5 takes 758 and 932 (4.6 % fewer instructions;
+/// the impact alone 0.6 % more, 2.3 % fewer over `examples/sweep`'s 54 cases). Around 0.5 the
+/// counts go up and down by a few per cent from one value to the next (0.3 and 0.7 were worse).
+pub const LINE_TOLERANCE: f64 = 0.5;
+
 /// Step length along a Newton direction: where the slope `derivative(α)` of a convex, piecewise
-/// quadratic function (springs change branch, rods tighten, links load) vanishes, to a tenth of
-/// `slope`, its (negative) value at `α = 0`. The slope is non-decreasing, so its root is found by
-/// regula falsi (Illinois variant); a full step whose slope is already within that tenth is taken
-/// as it is. A backtracking search would stop at whatever power of two first decreased the
-/// function and waste Newton iterations on each kink of the spring laws.
+/// quadratic function (springs change branch, rods tighten, links load) vanishes, to
+/// [`LINE_TOLERANCE`] of `slope`, its (negative) value at `α = 0`. The slope is non-decreasing,
+/// so its root is found by regula falsi (Illinois variant); a full step whose slope is already
+/// within that fraction is taken as it is. A backtracking search would stop at whatever power of
+/// two first decreased the function and waste Newton iterations on each kink of the spring laws.
 pub fn line_root(slope: f64, mut derivative: impl FnMut(f64) -> f64) -> f64 {
-    let tol = 0.1 * slope.abs();
+    let tol = LINE_TOLERANCE * slope.abs();
     let mut d1 = derivative(1.0);
     if d1 <= tol {
         return 1.0;
