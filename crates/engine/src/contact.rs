@@ -23,13 +23,16 @@
 //!   the less robust of the two over 1,200 random crashes (README, performance).
 
 use crate::geometry::{
-    Aabb, V2, convex_hull, cross, nearest_edge, perp, point_in_polygon, ray_exit, ring_next, segment_intersection,
+    Aabb, OrientedBox, V2, convex_hull, cross, nearest_edge, perp, point_in_polygon, ray_exit, ring_next,
+    segment_intersection,
 };
 
 /// A body as the contact phase sees it: its current outline in the global frame.
 pub struct BodyView<'a> {
     pub points: &'a [V2],
     pub bbox: Aabb,
+    /// The outline's box in the body's own axes, if it has any (an obstacle need not).
+    pub frame: Option<OrientedBox>,
     /// CG position and velocity, yaw rate (zero for obstacles).
     pub cg: V2,
     pub vel: V2,
@@ -89,7 +92,9 @@ fn nodes_inside(a: &BodyView, b: &BodyView, region: &Aabb) -> Vec<usize> {
     a.points
         .iter()
         .enumerate()
-        .filter(|(_, p)| region.contains(**p) && point_in_polygon(**p, b.points))
+        .filter(|(_, p)| {
+            region.contains(**p) && b.frame.is_none_or(|f| f.may_contain(**p)) && point_in_polygon(**p, b.points)
+        })
         .map(|(i, _)| i)
         .collect()
 }
@@ -333,6 +338,7 @@ mod tests {
         let a = BodyView {
             points: &pa,
             bbox: Aabb::from_points(&pa),
+            frame: None,
             cg: V2::zeros(),
             vel: V2::new(1.0, 0.0),
             yaw_rate: 0.0,
@@ -340,6 +346,7 @@ mod tests {
         let b = BodyView {
             points: &pb,
             bbox: Aabb::from_points(&pb),
+            frame: None,
             cg: V2::new(1.9, 1.5),
             vel: V2::zeros(),
             yaw_rate: 0.0,
@@ -367,7 +374,14 @@ mod tests {
         let pu: Vec<V2> = u.iter().map(|&(x, y)| V2::new(x, y)).collect();
         let px = vec![V2::new(2.05, 1.0)];
         fn view(pts: &[V2]) -> BodyView<'_> {
-            BodyView { points: pts, bbox: Aabb::from_points(pts), cg: V2::zeros(), vel: V2::zeros(), yaw_rate: 0.0 }
+            BodyView {
+                points: pts,
+                bbox: Aabb::from_points(pts),
+                frame: None,
+                cg: V2::zeros(),
+                vel: V2::zeros(),
+                yaw_rate: 0.0,
+            }
         }
         let (x, y) = (view(&px), view(&pu));
         let links = link_nodes(0, &x, 1, &y, &[0], V2::new(1.0, 0.0), 0.0);
@@ -394,8 +408,8 @@ mod tests {
         let px = vec![V2::new(0.2, 0.8)];
         let view = |pts: &[V2]| -> (Vec<V2>, Aabb) { (pts.to_vec(), Aabb::from_points(pts)) };
         let ((xa, xb), (ya, yb)) = (view(&px), view(&pb));
-        let x = BodyView { points: &xa, bbox: xb, cg: V2::zeros(), vel: V2::zeros(), yaw_rate: 0.0 };
-        let y = BodyView { points: &ya, bbox: yb, cg: V2::zeros(), vel: V2::zeros(), yaw_rate: 0.0 };
+        let x = BodyView { points: &xa, bbox: xb, frame: None, cg: V2::zeros(), vel: V2::zeros(), yaw_rate: 0.0 };
+        let y = BodyView { points: &ya, bbox: yb, frame: None, cg: V2::zeros(), vel: V2::zeros(), yaw_rate: 0.0 };
         let links = link_nodes(0, &x, 1, &y, &[0], V2::new(-1.0, 0.0), 0.0);
         assert_eq!(links[0].edge, 3, "B's front face, from (0, 0.801) to (0, -0.801)");
         assert_relative_eq!(links[0].delta, 0.2, max_relative = 1e-9);

@@ -85,6 +85,42 @@ pub fn point_in_polygon(p: V2, pts: &[V2]) -> bool {
     inside
 }
 
+/// The box of a body's outline in the body's own axes, placed in the plane: a pre-filter for
+/// point-in-polygon tests that follows the body's heading, where an [`Aabb`] of the outline does
+/// not. Two cars sliding along each other at an angle to the road's axes overlap in most of their
+/// axis-aligned boxes, and a crossing-number test of each node there against every edge of the
+/// other outline was half of contact detection; in the car's own axes its box is tight.
+#[derive(Clone, Copy, Debug)]
+pub struct OrientedBox {
+    origin: V2,
+    cos: f64,
+    sin: f64,
+    local: Aabb,
+}
+
+impl OrientedBox {
+    /// The box of `local` (outline points in body axes, which `origin + rotate(p, cos, sin)`
+    /// places), grown by [`OrientedBox::MARGIN_M`] so that no point the placed outline holds is
+    /// left out by the round-off of turning it back.
+    pub fn new(origin: V2, cos: f64, sin: f64, local: impl Iterator<Item = V2>) -> OrientedBox {
+        let mut b = Aabb { min: V2::repeat(f64::INFINITY), max: V2::repeat(f64::NEG_INFINITY) };
+        for p in local {
+            b.min = b.min.inf(&p);
+            b.max = b.max.sup(&p);
+        }
+        OrientedBox { origin, cos, sin, local: b.inflate(Self::MARGIN_M) }
+    }
+
+    /// Far above the round-off of turning points of a few metres (1e-15 m), far below anything
+    /// physical.
+    pub const MARGIN_M: f64 = 1e-9;
+
+    /// Whether `p` may lie inside the outline (`false`: it certainly does not).
+    pub fn may_contain(&self, p: V2) -> bool {
+        self.local.contains(rotate(p - self.origin, self.cos, -self.sin))
+    }
+}
+
 /// Axis-aligned bounding box, the cheap pre-filter before point-in-polygon tests.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Aabb {
@@ -301,6 +337,36 @@ mod tests {
         ];
         assert!(point_in_polygon(V2::new(0.5, 1.5), &l));
         assert!(!point_in_polygon(V2::new(1.5, 1.5), &l));
+    }
+
+    /// The oriented box holds every point the placed outline holds, and leaves out points that
+    /// the axis-aligned box of a turned outline holds but the outline does not.
+    #[test]
+    fn the_oriented_box_holds_what_the_outline_holds() {
+        let local = [V2::new(2.0, -0.8), V2::new(2.0, 0.8), V2::new(-2.0, 0.8), V2::new(-2.0, -0.8)];
+        let (h, origin) = (0.7_f64, V2::new(10.0, -3.0));
+        let placed: Vec<V2> = local.iter().map(|p| origin + rotate(*p, h.cos(), h.sin())).collect();
+        let obb = OrientedBox::new(origin, h.cos(), h.sin(), local.iter().copied());
+        let aabb = Aabb::from_points(&placed);
+        let (mut inside, mut cut) = (0, 0);
+        for i in 0..=80 {
+            for j in 0..=80 {
+                let p = V2::new(
+                    aabb.min.x + (aabb.max.x - aabb.min.x) * i as f64 / 80.0,
+                    aabb.min.y + (aabb.max.y - aabb.min.y) * j as f64 / 80.0,
+                );
+                if point_in_polygon(p, &placed) {
+                    inside += 1;
+                    assert!(obb.may_contain(p), "{p:?} is inside the outline");
+                } else if !obb.may_contain(p) {
+                    cut += 1;
+                }
+            }
+        }
+        // The corners themselves, on the boundary.
+        assert!(placed.iter().all(|p| obb.may_contain(*p)));
+        assert!(inside > 1000 && cut > 1000, "{inside} inside, {cut} left out");
+        assert!(!obb.may_contain(origin + rotate(V2::new(2.01, 0.0), h.cos(), h.sin())));
     }
 
     #[test]

@@ -43,7 +43,7 @@ use crate::defaults;
 use crate::equilibrium::{Springs, Workspace, spring_potential};
 use crate::error::{InputError, SimError};
 use crate::forces::{self, Entry, VehicleSolve};
-use crate::geometry::{Aabb, V2, cross, perp, rotate};
+use crate::geometry::{Aabb, OrientedBox, V2, cross, perp, rotate};
 use crate::kinematics;
 use crate::law::Branch;
 use crate::law::{self, SpringBranches, SpringHistory};
@@ -562,9 +562,12 @@ impl Run<'_> {
                 .map(|b| {
                     if b < nv {
                         let v = &st.vr[b];
+                        let (c, sn) = (v.heading.cos(), v.heading.sin());
+                        let local = models[b].anchors.iter().zip(&v.u_rel).map(|(a, u)| a + u);
                         BodyView {
                             points: &outlines[b],
                             bbox: Aabb::from_points(&outlines[b]),
+                            frame: Some(OrientedBox::new(v.pos, c, sn, local)),
                             cg: v.pos,
                             vel: v.vel,
                             yaw_rate: v.omega,
@@ -574,6 +577,7 @@ impl Run<'_> {
                         BodyView {
                             points: &outlines[b],
                             bbox: o.bbox,
+                            frame: None,
                             cg: crate::geometry::centroid(&outlines[b]),
                             vel: V2::zeros(),
                             yaw_rate: 0.0,
