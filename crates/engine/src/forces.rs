@@ -344,12 +344,6 @@ impl LinkSolve {
 /// Factorises the symmetric positive definite `a` (`n × n`, column-major; its lower triangle is
 /// read and overwritten by the Cholesky factor) and solves `a·x = b` in place of `b`; `false` if
 /// a pivot is not positive. This is the small dense system of the Woodbury identity, one row per
-/// loaded link. It does what nalgebra's `Cholesky::new` and `solve_mut` do on a `DMatrix`, in
-/// the same order, so the numbers are the same to the bit; their generic-size code took 2.7 K
-/// instructions a call for seven links, 2.5 % of the example impact (stop 32).
-/// Factorises the symmetric positive definite `a` (`n × n`, column-major; its lower triangle is
-/// read and overwritten by the Cholesky factor) and solves `a·x = b` in place of `b`; `false` if
-/// a pivot is not positive. This is the small dense system of the Woodbury identity, one row per
 /// loaded link. It does what nalgebra's `Cholesky::new` and `solve_mut` do on a `DMatrix`, in the
 /// same order, so the numbers are the same to the bit, without their generic-size code and the
 /// copies in and out of it (0.7 % of the example impact's instructions, stop 32).
