@@ -139,7 +139,9 @@ struct VehicleRun {
 impl VehicleRun {
     /// `dst = self.clone()` into `dst`'s buffers: most steps of a run-out save the state in case
     /// they must be repeated, and allocating a copy each time cost a tenth of the run.
-    /// (Destructured, so that a new field cannot be forgotten here.)
+    /// (Destructured, so that a new field cannot be forgotten here.) All but `branches`: they
+    /// follow from `history`, and a saved state is seldom taken back, so [`restore`] derives them
+    /// again instead (copying them after every step in contact cost 1 % of the example's run-out).
     fn save_into(&self, dst: &mut VehicleRun) {
         let VehicleRun {
             pos,
@@ -152,7 +154,7 @@ impl VehicleRun {
             relaxed_current,
             history,
             history_version,
-            branches,
+            branches: _,
             loaded,
             energy,
             spring_work,
@@ -170,7 +172,6 @@ impl VehicleRun {
         dst.relaxed_current = *relaxed_current;
         if dst.history_version != *history_version || dst.history.len() != history.len() {
             dst.history.clone_from(history);
-            dst.branches.clone_from(branches);
             dst.history_version = *history_version;
         }
         (dst.loaded, dst.energy, dst.spring_work, dst.max_crush) = (*loaded, *energy, *spring_work, *max_crush);
@@ -226,6 +227,14 @@ struct Episode {
     impulse: V2,
     peak_accel: f64,
     best_work: f64,
+}
+
+/// Takes back the state `saved` ([`State::save_into`]) into `st`, swapping the two.
+fn restore(st: &mut State, saved: &mut State, models: &[VehicleModel]) {
+    std::mem::swap(st, saved);
+    for (v, m) in st.vr.iter_mut().zip(models) {
+        v.branches = branches(m, &v.history);
+    }
 }
 
 fn branches(model: &VehicleModel, history: &[SpringHistory]) -> Vec<SpringBranches> {
@@ -1178,7 +1187,7 @@ fn run(
             && saved
             && tau * h < h - dt_min
         {
-            std::mem::swap(&mut st, &mut backup);
+            restore(&mut st, &mut backup, models);
             // The discarded step may have changed the histories under the versions that the
             // repeated step will count up to again: the next save copies them in full.
             for v in &mut backup.vr {
