@@ -39,7 +39,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::cyclic::Windowed;
 use crate::equilibrium::{GradientCache, LineTerms, Springs, line_root};
-use crate::geometry::{V2, ring_prev};
+use crate::geometry::V2;
 use crate::law::SpringBranches;
 use crate::model::VehicleModel;
 
@@ -166,7 +166,6 @@ pub struct ForceScratch {
     entry_chain: Vec<Option<usize>>,
     /// Rods with an end on an active chain, ascending.
     rods: Vec<usize>,
-    trial: Vec<V2>,
     /// The springs and rods along the current Newton direction, for the line search.
     line: LineTerms,
 }
@@ -188,8 +187,6 @@ impl ForceScratch {
         self.spare.append(&mut self.z);
         self.spare.retain(|zs| zs.v.len() == n);
         self.rods.clear();
-        self.trial.clear();
-        self.trial.extend_from_slice(u);
     }
 }
 
@@ -456,16 +453,7 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
             }
         }
     }
-    let k_node = involved
-        .iter()
-        .map(|&v| {
-            let m = veh[v].model;
-            (0..m.node_count())
-                .map(|i| m.springs[2 * i..2 * i + 2].iter().map(|s| s.width * m.laws[s.law].k_ref()).sum::<f64>())
-                .fold(0.0, f64::max)
-        })
-        .fold(0.0, f64::max)
-        .max(1.0);
+    let k_node = involved.iter().map(|&v| veh[v].model.k_node_max).fold(0.0, f64::max).max(1.0);
     let mut kappa;
     let mut lambda: Vec<f64> = (0..nl).map(|l| guess.get(l).copied().unwrap_or(0.0).max(0.0)).collect();
     let closure = |veh: &[VehicleSolve], c: &mut Vec<f64>| {
@@ -511,7 +499,6 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
             for l in 0..nl {
                 force[l] = (lambda[l] + kappa * (delta[l] - clo[l])).max(0.0);
             }
-            let mut gmax: f64 = 0.0;
             let mut scale: f64 = 1.0;
             for (w, &v) in work.iter_mut().zip(&involved) {
                 let vs = &mut veh[v];
@@ -530,28 +517,42 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                 // Largest norms from the largest squared norms: the square root is monotone and
                 // correctly rounded, so this is the same number with one root instead of 2n.
                 // (Comparisons, not `f64::max`: the same for numbers, and without its NaN
-                // handling in a loop every Newton iteration runs.)
-                let (mut f2, mut g2): (f64, f64) = (0.0, 0.0);
-                for ((g, gi), fa) in w.grad.iter_mut().zip(&w.cache.grad).zip(&vs.f) {
-                    let fa2 = fa.norm_squared();
+                // handling in loops every Newton iteration runs.) The applied forces act at the
+                // entries' nodes only.
+                let mut f2: f64 = 0.0;
+                for e in &w.entries {
+                    let fa2 = vs.f[e.node].norm_squared();
                     if fa2 > f2 {
                         f2 = fa2;
                     }
-                    *g = gi - fa;
-                    let g2i = g.norm_squared();
-                    if g2i > g2 {
-                        g2 = g2i;
-                    }
                 }
                 scale = scale.max(f2.sqrt());
-                gmax = gmax.max(g2.sqrt());
                 let floor = crate::equilibrium::ROUND_OFF_FACTOR
                     * vs.model.rod_stiffness
                     * vs.model.radius_m.max(1.0)
                     * f64::EPSILON;
                 scale = scale.max(floor / NEWTON_TOLERANCE);
             }
-            if gmax <= NEWTON_TOLERANCE * scale {
+            // The gradient, its largest norm, and for the Newton step below the seeds of its
+            // windows (only the chains that carry a link or an unbalanced force move, see
+            // `Windowed`) and its right-hand side, in one pass over the nodes.
+            let tol = NEWTON_TOLERANCE * scale;
+            let mut gmax: f64 = 0.0;
+            for (w, &v) in work.iter_mut().zip(&involved) {
+                let mut g2: f64 = 0.0;
+                let rows = w.grad.iter_mut().zip(&mut w.seed).zip(&mut w.rhs);
+                for (((g, s), r), (gi, fa)) in rows.zip(w.cache.grad.iter().zip(&veh[v].f)) {
+                    *g = gi - fa;
+                    let g2i = g.norm_squared();
+                    if g2i > g2 {
+                        g2 = g2i;
+                    }
+                    *s = g.norm() > tol;
+                    *r = -*g;
+                }
+                gmax = gmax.max(g2.sqrt());
+            }
+            if gmax <= tol {
                 balanced = true;
                 break;
             }
@@ -572,25 +573,25 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                 if predicted {
                     for (w, &v) in work.iter_mut().zip(&involved) {
                         let vs = &mut veh[v];
-                        vs.f.iter_mut().for_each(|x| *x = V2::zeros());
+                        for e in &w.entries {
+                            vs.f[e.node] = V2::zeros();
+                        }
                         for e in &w.entries {
                             vs.f[e.node] += e.g * force[e.link];
                         }
-                        for ((g, gi), fa) in w.grad.iter_mut().zip(&w.cache.grad).zip(&vs.f) {
-                            *g = gi - fa;
+                        // The applied forces changed at the entries' nodes only (seeded anyway).
+                        for e in &w.entries {
+                            let g = w.cache.grad[e.node] - vs.f[e.node];
+                            w.grad[e.node] = g;
+                            w.rhs[e.node] = -g;
                         }
                     }
                 }
             }
             // Newton step (H + κ G_A G_Aᵀ) Δu = -grad by the Woodbury identity: first `H⁻¹·(-grad)`
             // on the windows, then the links' low-rank part.
-            let tol = NEWTON_TOLERANCE * scale;
             let mut ok = true;
             for w in work.iter_mut() {
-                // Only the chains that carry a link or an unbalanced force move (see `Windowed`).
-                for (s, g) in w.seed.iter_mut().zip(&w.grad) {
-                    *s = g.norm() > tol;
-                }
                 for e in &w.entries {
                     w.seed[e.node] = true;
                 }
@@ -598,24 +599,27 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                     ok = false;
                     break;
                 }
-                for (r, g) in w.rhs.iter_mut().zip(&w.grad) {
-                    *r = -g;
-                }
                 w.dir0.iter_mut().for_each(|d| *d = V2::zeros());
                 w.window.solve_into(&w.rhs, &mut w.dir0);
                 // The windows changed: every `H⁻¹ g_l` is solved again when it is needed.
                 w.spare.append(&mut w.z);
+                // The rods with an end on the covered nodes, ascending: each covered node's own rod,
+                // and the one before a chain's first node. The covered nodes come ascending, so
+                // only the rod before node 0 (the last rod) is out of place; it goes last, once.
                 let n = w.dir.len();
                 w.rods.clear();
+                let mut last_rod = false;
                 for &i in w.window.covered() {
-                    let prev = ring_prev(i, n);
-                    if i == 0 || !w.window.covers(prev) {
-                        w.rods.push(prev);
+                    if i == 0 {
+                        last_rod = true;
+                    } else if !w.window.covers(i - 1) {
+                        w.rods.push(i - 1);
                     }
                     w.rods.push(i);
                 }
-                w.rods.sort_unstable();
-                w.rods.dedup();
+                if last_rod && w.rods.last() != Some(&(n - 1)) {
+                    w.rods.push(n - 1);
+                }
             }
             if !ok {
                 break;
@@ -701,25 +705,20 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
             if ahead && alpha < AHEAD_MIN_STEP {
                 look_ahead = false;
             }
-            for (w, &v) in work.iter_mut().zip(&involved) {
-                let u = &veh[v].u;
-                for &i in w.window.covered() {
-                    w.trial[i] = u[i] + w.dir[i] * alpha;
-                }
-            }
-            let step: f64 = work
-                .iter()
-                .flat_map(|w| w.window.covered().iter().map(|&i| w.dir[i].norm_squared()))
-                .fold(0.0, f64::max)
-                .sqrt()
-                * alpha;
+            let mut d2max: f64 = 0.0;
             for (w, &v) in work.iter_mut().zip(&involved) {
                 let u = &mut veh[v].u;
                 for &i in w.window.covered() {
-                    u[i] = w.trial[i];
+                    let d = w.dir[i];
+                    u[i] += d * alpha;
+                    let d2 = d.norm_squared();
+                    if d2 > d2max {
+                        d2max = d2;
+                    }
                     w.moved.push(i);
                 }
             }
+            let step = d2max.sqrt() * alpha;
             if step < 1e-14 {
                 break;
             }

@@ -52,6 +52,9 @@ pub struct VehicleModel {
     pub laws: Vec<ZoneLaw>,
     pub tangential_laws: Vec<ZoneLaw>,
     pub rod_stiffness: f64,
+    /// Stiffness of the stiffest node's springs, N/m (reference slopes times widths): the scale
+    /// of the rods' and the force solve's penalties.
+    pub k_node_max: f64,
     pub wheels: WheelLayout,
     pub length_m: f64,
     pub width_m: f64,
@@ -177,6 +180,7 @@ impl VehicleModel {
             tangential_laws: faces.iter().map(ZoneLaw::tangential).collect(),
             laws: faces.to_vec(),
             rod_stiffness: defaults::ROD_STIFFNESS_RATIO * k_node_max,
+            k_node_max,
             wheels,
             length_m: def.length_m,
             width_m: def.width_m,
