@@ -185,6 +185,8 @@ pub struct Windowed {
     /// the next node, coupling to the previous node (`H(i, i-1)`).
     open: Vec<(M2, M2, M2)>,
     sub_rhs: Vec<V>,
+    /// The chains' node ranges, kept for their storage.
+    ranges: Vec<(usize, usize)>,
 }
 
 #[derive(Clone, Debug)]
@@ -266,7 +268,23 @@ impl Windowed {
             }
             self.chains.push(chain);
         }
-        self.covered.extend((0..n).filter(|&i| self.chain_of[i] != usize::MAX));
+        // The chains' nodes in ascending order, from their ranges (a chain through node 0 gives
+        // two): a pass over the whole ring cost as much as factorising a long contact's chains.
+        let mut ranges = std::mem::take(&mut self.ranges);
+        ranges.clear();
+        for &(first, len, _) in &self.chains {
+            if first + len > n {
+                ranges.push((first, n));
+                ranges.push((0, first + len - n));
+            } else {
+                ranges.push((first, first + len));
+            }
+        }
+        ranges.sort_unstable();
+        for &(a, b) in &ranges {
+            self.covered.extend(a..b);
+        }
+        self.ranges = ranges;
         true
     }
 
