@@ -69,6 +69,11 @@ pub struct ZoneLaw {
     pub load: LoadCurve,
     pub unloading: Unloading,
     pub tangential_ratio: f64,
+    /// [`MIN_LOADING_RATIO`]·[`ZoneLaw::k_ref`], the floor of [`ZoneLaw::slope`]: every
+    /// tangent of a loading spring needs it, and a point curve's `k_ref` is a pass over its
+    /// segments.
+    #[serde(skip)]
+    slope_floor: f64,
 }
 
 impl ZoneLaw {
@@ -85,7 +90,13 @@ impl ZoneLaw {
             }
             other => other,
         };
-        ZoneLaw { load, unloading, tangential_ratio }
+        ZoneLaw::with_floor(load, unloading, tangential_ratio)
+    }
+
+    fn with_floor(load: LoadCurve, unloading: Unloading, tangential_ratio: f64) -> ZoneLaw {
+        let mut law = ZoneLaw { load, unloading, tangential_ratio, slope_floor: 0.0 };
+        law.slope_floor = MIN_LOADING_RATIO * law.k_ref();
+        law
     }
 
     /// Reference stiffness per width (N/m²): `B`, or for a plateau law `A` over 0.1 m, or the
@@ -177,7 +188,7 @@ impl ZoneLaw {
             }
             LoadCurve::Points(p) => segment(p, c).3,
         };
-        k.max(MIN_LOADING_RATIO * self.k_ref())
+        k.max(self.slope_floor)
     }
 
     /// The law of the tangential springs: this one scaled by `tangential_ratio` (floored at
@@ -194,7 +205,7 @@ impl ZoneLaw {
             Unloading::Stiffness(k) => Unloading::Stiffness(k * r),
             e => e,
         };
-        ZoneLaw { load, unloading, tangential_ratio: r }
+        ZoneLaw::with_floor(load, unloading, r)
     }
 
     /// The unloading branch that starts at the largest crush reached.
