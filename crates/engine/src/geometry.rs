@@ -102,13 +102,8 @@ impl OrientedBox {
     /// The box of `local` (outline points in body axes, which `origin + rotate(p, cos, sin)`
     /// places), grown by [`OrientedBox::MARGIN_M`] so that no point the placed outline holds is
     /// left out by the round-off of turning it back.
-    pub fn new(origin: V2, cos: f64, sin: f64, local: impl Iterator<Item = V2>) -> OrientedBox {
-        let mut b = Aabb { min: V2::repeat(f64::INFINITY), max: V2::repeat(f64::NEG_INFINITY) };
-        for p in local {
-            b.min = b.min.inf(&p);
-            b.max = b.max.sup(&p);
-        }
-        OrientedBox { origin, cos, sin, local: b.inflate(Self::MARGIN_M) }
+    pub fn new(origin: V2, cos: f64, sin: f64, local: impl IntoIterator<Item = V2>) -> OrientedBox {
+        OrientedBox { origin, cos, sin, local: Aabb::of(local).inflate(Self::MARGIN_M) }
     }
 
     /// Far above the round-off of turning points of a few metres (1e-15 m), far below anything
@@ -130,15 +125,17 @@ pub struct Aabb {
 
 impl Aabb {
     pub fn from_points(pts: &[V2]) -> Aabb {
-        let mut min = V2::new(f64::INFINITY, f64::INFINITY);
-        let mut max = V2::new(f64::NEG_INFINITY, f64::NEG_INFINITY);
-        for p in pts {
-            min.x = min.x.min(p.x);
-            min.y = min.y.min(p.y);
-            max.x = max.x.max(p.x);
-            max.y = max.y.max(p.y);
+        Aabb::of(pts.iter().copied())
+    }
+
+    /// The box of `points` (empty: an inverted box that overlaps and contains nothing).
+    pub fn of(points: impl IntoIterator<Item = V2>) -> Aabb {
+        let mut b = Aabb { min: V2::repeat(f64::INFINITY), max: V2::repeat(f64::NEG_INFINITY) };
+        for p in points {
+            b.min = b.min.inf(&p);
+            b.max = b.max.sup(&p);
         }
-        Aabb { min, max }
+        b
     }
 
     pub fn overlaps(&self, o: &Aabb) -> bool {
