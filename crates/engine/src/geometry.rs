@@ -258,22 +258,34 @@ pub fn convex_hull(points: &[V2]) -> Vec<V2> {
 /// Whether a closed polygon is simple: no two non-adjacent edges touch.
 /// Returns the first offending pair of edge indices.
 pub fn first_self_intersection(pts: &[V2]) -> Option<(usize, usize)> {
+    // A sweep along x over the edges' boxes: only edges whose boxes overlap can cross, and every
+    // run checks its outlines (a vehicle's has a hundred points or so: testing every pair of
+    // edges took 1.3 % of the example impact). Boxes are grown by a nanometre, far above the
+    // round-off of the crossing test (some 1e-16 of the outline's size). Of the crossing pairs
+    // the first in the order (i, j) is returned, as a loop over all pairs would find it.
     let n = pts.len();
-    for i in 0..n {
-        let a0 = pts[i];
-        let a1 = pts[(i + 1) % n];
-        for j in (i + 2)..n {
-            if i == 0 && j == n - 1 {
+    let edge = |i: usize| (pts[i], pts[ring_next(i, n)]);
+    let boxes: Vec<Aabb> = (0..n).map(|i| Aabb::of([edge(i).0, edge(i).1]).inflate(1e-9)).collect();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| boxes[a].min.x.total_cmp(&boxes[b].min.x));
+    let mut first: Option<(usize, usize)> = None;
+    for (k, &p) in order.iter().enumerate() {
+        for &q in &order[k + 1..] {
+            if boxes[q].min.x > boxes[p].max.x {
+                break;
+            }
+            let (i, j) = (p.min(q), p.max(q));
+            if j == i + 1 || (i == 0 && j == n - 1) || first.is_some_and(|f| f <= (i, j)) {
                 continue;
             }
-            let b0 = pts[j];
-            let b1 = pts[(j + 1) % n];
-            if segment_intersection(a0, a1, b0, b1).is_some() {
-                return Some((i, j));
+            if boxes[p].overlaps(&boxes[q])
+                && segment_intersection(edge(i).0, edge(i).1, edge(j).0, edge(j).1).is_some()
+            {
+                first = Some((i, j));
             }
         }
     }
-    None
+    first
 }
 
 /// Index after `i` on a ring of `n` (`i < n`). Contours are rings; the hot loops step around
@@ -398,5 +410,55 @@ mod tests {
         let bow = vec![V2::new(0.0, 0.0), V2::new(1.0, 1.0), V2::new(1.0, 0.0), V2::new(0.0, 1.0)];
         assert!(first_self_intersection(&bow).is_some());
         assert!(first_self_intersection(&square()).is_none());
+    }
+
+    /// The sweep finds the pair a test of every pair of edges finds first, on random polygons
+    /// (most cross themselves somewhere, some several times), on star-shaped ones (simple) and on
+    /// ones with collinear, touching and repeated-coordinate edges.
+    #[test]
+    fn the_sweep_finds_the_first_crossing_of_all_pairs() {
+        fn all_pairs(pts: &[V2]) -> Option<(usize, usize)> {
+            let n = pts.len();
+            for i in 0..n {
+                for j in (i + 2)..n {
+                    if i == 0 && j == n - 1 {
+                        continue;
+                    }
+                    if segment_intersection(pts[i], pts[(i + 1) % n], pts[j], pts[(j + 1) % n]).is_some() {
+                        return Some((i, j));
+                    }
+                }
+            }
+            None
+        }
+        let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut next = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut crossing, mut simple) = (0, 0);
+        for case in 0..600 {
+            let n = 3 + case % 40;
+            let pts: Vec<V2> = match case % 3 {
+                // On a coarse grid: shared coordinates, collinear and touching edges.
+                0 => (0..n).map(|_| V2::new((next() * 8.0).round(), (next() * 8.0).round())).collect(),
+                1 => (0..n).map(|_| V2::new(next() * 4.0, next() * 2.0)).collect(),
+                // Star-shaped about the origin: simple.
+                _ => (0..n)
+                    .map(|k| {
+                        let a = std::f64::consts::TAU * k as f64 / n as f64;
+                        V2::new(a.cos(), a.sin()) * (1.0 + next())
+                    })
+                    .collect(),
+            };
+            let expected = all_pairs(&pts);
+            assert_eq!(first_self_intersection(&pts), expected, "case {case}: {pts:?}");
+            if expected.is_some() {
+                crossing += 1;
+            } else {
+                simple += 1;
+            }
+        }
+        assert!(crossing > 300 && simple > 150, "{crossing} crossing, {simple} simple");
     }
 }
