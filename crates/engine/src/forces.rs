@@ -207,9 +207,9 @@ struct LinkSolve {
 struct Woodbury {
     /// Links in the solve.
     nl: usize,
-    /// `g_lᵀ H⁻¹ g_m` for every link `l` (row) and each link `m` whose column is solved for the
-    /// current windows (`nl × nl`, column-major), so that a look-ahead direction solves only the
-    /// columns of the links it adds.
+    /// `g_lᵀ H⁻¹ g_m` for each link `m` whose column is solved for the current windows and every
+    /// link `l > m` (row; `nl × nl`, column-major, the rows above the diagonal unset), so that a
+    /// look-ahead direction solves only the columns of the links it adds.
     cols: Vec<f64>,
     have: Vec<bool>,
     /// Whether the entries' chains are to be found again (the windows changed).
@@ -271,10 +271,13 @@ impl Woodbury {
                         zs.chains.push(c);
                     }
                 }
-                for e in &w.entries[range] {
+                for e in &w.entries[range.clone()] {
                     w.gm[e.node] = V2::zeros();
                 }
-                for e in &w.entries {
+                // Only the rows of the links from `m` on: the dense solve reads the lower
+                // triangle of the system (rows after the column, in the links' ascending order),
+                // and the entries come grouped by link in that order.
+                for e in &w.entries[range.start..] {
                     col[e.link] += e.g.dot(&zs.v[e.node]);
                 }
                 w.z.push(zs);
@@ -308,6 +311,12 @@ impl Woodbury {
         self.factor.clone_from(&self.s);
         self.t.clone_from(&self.gy);
         if !cholesky_solve(&mut self.factor, na, &mut self.t) {
+            // Round-off left the system short of definite: an LU solve of it, whole.
+            for j in 0..na {
+                for i in 0..j {
+                    self.s[j * na + i] = self.s[i * na + j];
+                }
+            }
             let s = DMatrix::from_column_slice(na, na, &self.s);
             match s.lu().solve(&DVector::from_column_slice(&self.gy)) {
                 Some(x) => self.t.copy_from_slice(x.as_slice()),
