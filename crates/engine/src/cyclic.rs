@@ -380,7 +380,11 @@ impl Windowed {
                 // Forward sweep into `out`, then back substitution in place. The sweep is zero up
                 // to the first non-zero right-hand side: the force solve's per-link columns have
                 // one or two, somewhere along the chain.
-                let lead = (0..len).take_while(|&p| rhs[ring_add(first, p, n)] == V::zeros()).count();
+                let lead = if first + len <= n {
+                    rhs[first..first + len].iter().take_while(|r| **r == V::zeros()).count()
+                } else {
+                    (0..len).take_while(|&p| rhs[ring_add(first, p, n)] == V::zeros()).count()
+                };
                 let mut prev = V::zeros();
                 let mut i = first;
                 for _ in 0..lead {
