@@ -424,6 +424,27 @@ impl Windowed {
     pub fn covered(&self) -> &[usize] {
         &self.covered
     }
+
+    /// The rods with an end on the covered nodes (rod `k` joins nodes `k` and `k+1`), ascending,
+    /// into `out`: each covered node's own rod, and the one before a chain's first node. The
+    /// covered nodes come ascending, so only the rod before node 0 (the last one) is out of
+    /// place; it goes last, once. (Sorting them took 1 % of a run-out.)
+    pub fn rods_into(&self, out: &mut Vec<usize>) {
+        let n = self.n;
+        out.clear();
+        let mut last_rod = false;
+        for &i in &self.covered {
+            if i == 0 {
+                last_rod = true;
+            } else if !self.covers(i - 1) {
+                out.push(i - 1);
+            }
+            out.push(i);
+        }
+        if last_rod && out.last() != Some(&(n - 1)) {
+            out.push(n - 1);
+        }
+    }
 }
 
 #[cfg(test)]

@@ -110,8 +110,9 @@ pub struct SolveStats {
 #[derive(Clone, Debug)]
 pub struct Workspace {
     grad: Vec<V2>,
+    /// `-grad`, the right-hand side of the Newton step.
+    rhs: Vec<V2>,
     step: Vec<V2>,
-    trial: Vec<V2>,
     cache: GradientCache,
     window: Windowed,
     seed: Vec<bool>,
@@ -130,8 +131,8 @@ impl Workspace {
     pub fn new(n: usize) -> Workspace {
         Workspace {
             grad: vec![V2::zeros(); n],
+            rhs: vec![V2::zeros(); n],
             step: vec![V2::zeros(); n],
-            trial: vec![V2::zeros(); n],
             cache: GradientCache::with_tangent(n, true),
             window: Windowed::default(),
             seed: vec![false; n],
@@ -572,23 +573,32 @@ impl Springs<'_> {
     /// term ([`GradientCache`]) and the line search ([`line_root`]) follows the slope of the moved
     /// springs and rods only, so relaxing a dent costs in proportion to the dent, not to the contour.
     pub fn solve(&self, f: &[V2], u: &mut [V2], ws: &mut Workspace) -> SolveStats {
-        let n = u.len();
         let fmax = f.iter().map(|v| v.norm()).fold(0.0, f64::max);
         let mut stats = SolveStats::default();
         let mut recent: Vec<f64> = Vec::with_capacity(3);
         // Round-off floor: a rod's force is its stiffness times a difference of coordinates.
         let floor = ROUND_OFF_FACTOR * self.model.rod_stiffness * self.model.radius_m.max(1.0) * f64::EPSILON;
         ws.cache.sync(self, u, &mut ws.moved);
-        ws.trial.copy_from_slice(u);
         for it in 0..MAX_NEWTON {
             stats.iterations = it + 1;
-            let mut gmax: f64 = 0.0;
-            for ((g, gi), fi) in ws.grad.iter_mut().zip(&ws.cache.grad).zip(f) {
-                *g = gi - fi;
-                gmax = gmax.max(g.norm());
-            }
             let scale = 1.0 + fmax + ws.cache.max_spring_force();
             let tol = (1e-9 * scale).max(floor);
+            // The residual, its largest norm (from the largest squared norm: the square root is
+            // monotone and correctly rounded), and for the Newton step the seeds of its windows
+            // (nodes within tolerance outside the chains of the unbalanced ones stay put) and its
+            // right-hand side, in one pass over the nodes.
+            let mut g2max: f64 = 0.0;
+            let rows = ws.grad.iter_mut().zip(&mut ws.seed).zip(&mut ws.rhs);
+            for (((g, s), r), (gi, fi)) in rows.zip(ws.cache.grad.iter().zip(f)) {
+                *g = gi - fi;
+                let g2 = g.norm_squared();
+                if g2 > g2max {
+                    g2max = g2;
+                }
+                *s = g.norm() > tol;
+                *r = -*g;
+            }
+            let gmax = g2max.sqrt();
             // Converged, or stalled at round-off (no 10 % gain in three iterations, already tiny).
             let stalled = recent.len() == 3 && gmax > 0.9 * recent[0] && gmax < 1e-6 * scale;
             if gmax <= tol || stalled {
@@ -599,25 +609,13 @@ impl Springs<'_> {
                 recent.remove(0);
             }
             recent.push(gmax);
-            // Nodes within tolerance outside the chains of the unbalanced ones stay put.
-            for (s, g) in ws.seed.iter_mut().zip(&ws.grad) {
-                *s = g.norm() > tol;
-            }
             if !ws.window.refactor(&ws.cache.hess, &ws.seed) {
                 break;
             }
             ws.step.iter_mut().for_each(|x| *x = V2::zeros());
-            ws.grad.iter_mut().for_each(|g| *g = -*g);
-            ws.window.solve_into(&ws.grad, &mut ws.step);
-            ws.grad.iter_mut().for_each(|g| *g = -*g);
+            ws.window.solve_into(&ws.rhs, &mut ws.step);
             let nodes = ws.window.covered();
-            ws.rods.clear();
-            for &i in nodes {
-                ws.rods.push(ring_prev(i, n));
-                ws.rods.push(i);
-            }
-            ws.rods.sort_unstable();
-            ws.rods.dedup();
+            ws.window.rods_into(&mut ws.rods);
             let slope: f64 = nodes.iter().map(|&i| ws.grad[i].dot(&ws.step[i])).sum();
             if !(slope < 0.0) {
                 // No descent is left at machine precision: u is the minimiser.
@@ -627,13 +625,16 @@ impl Springs<'_> {
             self.prepare_line(u, &ws.step, nodes, &ws.rods, &mut ws.line);
             let load: f64 = nodes.iter().map(|&i| f[i].dot(&ws.step[i])).sum();
             let alpha = line_root(slope, |a| self.line_derivative(&ws.line, a) - load);
+            let mut s2max: f64 = 0.0;
             for &i in nodes {
-                ws.trial[i] = u[i] + alpha * ws.step[i];
+                let d = ws.step[i];
+                u[i] = u[i] + alpha * d;
+                let s2 = d.norm_squared();
+                if s2 > s2max {
+                    s2max = s2;
+                }
             }
-            let smax = nodes.iter().map(|&i| ws.step[i].norm()).fold(0.0, f64::max) * alpha;
-            for &i in nodes {
-                u[i] = ws.trial[i];
-            }
+            let smax = s2max.sqrt() * alpha;
             ws.cache.update(self, u, nodes);
             if smax < 1e-13 {
                 stats.converged = true;

@@ -612,23 +612,7 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                 w.window.solve_into(&w.rhs, &mut w.dir0);
                 // The windows changed: every `H⁻¹ g_l` is solved again when it is needed.
                 w.spare.append(&mut w.z);
-                // The rods with an end on the covered nodes, ascending: each covered node's own rod,
-                // and the one before a chain's first node. The covered nodes come ascending, so
-                // only the rod before node 0 (the last rod) is out of place; it goes last, once.
-                let n = w.dir.len();
-                w.rods.clear();
-                let mut last_rod = false;
-                for &i in w.window.covered() {
-                    if i == 0 {
-                        last_rod = true;
-                    } else if !w.window.covers(i - 1) {
-                        w.rods.push(i - 1);
-                    }
-                    w.rods.push(i);
-                }
-                if last_rod && w.rods.last() != Some(&(n - 1)) {
-                    w.rods.push(n - 1);
-                }
+                w.window.rods_into(&mut w.rods);
             }
             if !ok {
                 break;
