@@ -103,7 +103,12 @@ impl OrientedBox {
     /// places), grown by [`OrientedBox::MARGIN_M`] so that no point the placed outline holds is
     /// left out by the round-off of turning it back.
     pub fn new(origin: V2, cos: f64, sin: f64, local: impl IntoIterator<Item = V2>) -> OrientedBox {
-        OrientedBox { origin, cos, sin, local: Aabb::of(local).inflate(Self::MARGIN_M) }
+        OrientedBox::of_box(origin, cos, sin, Aabb::of(local))
+    }
+
+    /// [`OrientedBox::new`] from the box of the local points.
+    pub fn of_box(origin: V2, cos: f64, sin: f64, local: Aabb) -> OrientedBox {
+        OrientedBox { origin, cos, sin, local: local.inflate(Self::MARGIN_M) }
     }
 
     /// Far above the round-off of turning points of a few metres (1e-15 m), far below anything
@@ -130,12 +135,22 @@ impl Aabb {
 
     /// The box of `points` (empty: an inverted box that overlaps and contains nothing).
     pub fn of(points: impl IntoIterator<Item = V2>) -> Aabb {
-        let mut b = Aabb { min: V2::repeat(f64::INFINITY), max: V2::repeat(f64::NEG_INFINITY) };
+        let mut b = Aabb::EMPTY;
         for p in points {
-            b.min = b.min.inf(&p);
-            b.max = b.max.sup(&p);
+            b.grow(p);
         }
         b
+    }
+
+    /// The box of no points.
+    pub const EMPTY: Aabb =
+        Aabb { min: V2::new(f64::INFINITY, f64::INFINITY), max: V2::new(f64::NEG_INFINITY, f64::NEG_INFINITY) };
+
+    /// Grows the box to hold `p`.
+    #[inline]
+    pub fn grow(&mut self, p: V2) {
+        self.min = self.min.inf(&p);
+        self.max = self.max.sup(&p);
     }
 
     pub fn overlaps(&self, o: &Aabb) -> bool {

@@ -479,15 +479,31 @@ struct Run<'a> {
 }
 
 impl Run<'_> {
-    fn outlines(&self, st: &State) -> Vec<Vec<V2>> {
+    /// Each body's relaxed outline placed in the scene, with its box and, for a vehicle, the box
+    /// in its own axes (contact detection's two pre-filters), in one pass over its nodes.
+    fn outlines(&self, st: &State) -> Vec<(Vec<V2>, Aabb, Option<OrientedBox>)> {
         (0..self.nb)
             .map(|b| {
                 if b < self.nv {
                     let v = &st.vr[b];
                     let (c, sn) = (v.heading.cos(), v.heading.sin());
-                    self.models[b].anchors.iter().zip(&v.u_rel).map(|(a, u)| v.pos + rotate(a + u, c, sn)).collect()
+                    let (mut world, mut local) = (Aabb::EMPTY, Aabb::EMPTY);
+                    let points = self.models[b]
+                        .anchors
+                        .iter()
+                        .zip(&v.u_rel)
+                        .map(|(a, u)| {
+                            let p = a + u;
+                            local.grow(p);
+                            let q = v.pos + rotate(p, c, sn);
+                            world.grow(q);
+                            q
+                        })
+                        .collect();
+                    (points, world, Some(OrientedBox::of_box(v.pos, c, sn, local)))
                 } else {
-                    self.obstacles[b - self.nv].points.clone()
+                    let o = &self.obstacles[b - self.nv];
+                    (o.points.clone(), o.bbox, None)
                 }
             })
             .collect()
@@ -571,31 +587,17 @@ impl Run<'_> {
         let mut contacts: Vec<Contact> = Vec::new();
         let outlines = if near { self.outlines(st) } else { Vec::new() };
         if near {
-            let views: Vec<BodyView> = (0..nb)
-                .map(|b| {
-                    if b < nv {
+            let views: Vec<BodyView> = outlines
+                .iter()
+                .enumerate()
+                .map(|(b, (points, bbox, frame))| {
+                    let (cg, vel, yaw_rate) = if b < nv {
                         let v = &st.vr[b];
-                        let (c, sn) = (v.heading.cos(), v.heading.sin());
-                        let local = models[b].anchors.iter().zip(&v.u_rel).map(|(a, u)| a + u);
-                        BodyView {
-                            points: &outlines[b],
-                            bbox: Aabb::from_points(&outlines[b]),
-                            frame: Some(OrientedBox::new(v.pos, c, sn, local)),
-                            cg: v.pos,
-                            vel: v.vel,
-                            yaw_rate: v.omega,
-                        }
+                        (v.pos, v.vel, v.omega)
                     } else {
-                        let o = &self.obstacles[b - nv];
-                        BodyView {
-                            points: &outlines[b],
-                            bbox: o.bbox,
-                            frame: None,
-                            cg: crate::geometry::centroid(&outlines[b]),
-                            vel: V2::zeros(),
-                            yaw_rate: 0.0,
-                        }
-                    }
+                        (crate::geometry::centroid(points), V2::zeros(), 0.0)
+                    };
+                    BodyView { points, bbox: *bbox, frame: *frame, cg, vel, yaw_rate }
                 })
                 .collect();
             for a in 0..nv {
@@ -761,7 +763,7 @@ impl Run<'_> {
                     continue;
                 }
                 let l = &contacts[ci].links[li];
-                let surf = &outlines[l.edge_body];
+                let surf = &outlines[l.edge_body].0;
                 let e = surf[(l.edge + 1) % surf.len()] - surf[l.edge];
                 let n_s = V2::new(e.y, -e.x).normalize();
                 let t_s = perp(n_s);
@@ -770,7 +772,7 @@ impl Run<'_> {
                     continue;
                 }
                 let sin_t = l.node_dir.dot(&t_s);
-                let p = outlines[l.node_body][l.node];
+                let p = outlines[l.node_body].0[l.node];
                 let vel = |b: usize| -> V2 {
                     if b < nv { vr[b].vel + perp(p - vr[b].pos) * vr[b].omega } else { V2::zeros() }
                 };
