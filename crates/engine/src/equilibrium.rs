@@ -628,7 +628,7 @@ impl Springs<'_> {
             let mut s2max: f64 = 0.0;
             for &i in nodes {
                 let d = ws.step[i];
-                u[i] = u[i] + alpha * d;
+                u[i] += alpha * d;
                 let s2 = d.norm_squared();
                 if s2 > s2max {
                     s2max = s2;
