@@ -524,7 +524,7 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                 }
                 w.moved.clear();
                 // Largest norms from the largest squared norms: the square root is monotone and
-                // correctly rounded, so this is the same number with one root instead of 2n.
+                // correctly rounded, so the number is the same as the largest of the norms.
                 // (Comparisons, not `f64::max`: the same for numbers, and without its NaN
                 // handling in loops every Newton iteration runs.) The applied forces act at the
                 // entries' nodes only.
