@@ -36,6 +36,34 @@ const ROD_TAUT_BAND_M: f64 = 1e-10;
 /// Round-off floor of a force residual: this many ulps of a rod force over the vehicle's size.
 pub(crate) const ROUND_OFF_FACTOR: f64 = 1e2;
 
+/// The residual `grad = internal - applied` of a Newton step, its window seeds (`|grad| > tol`)
+/// and its right-hand side `-grad`, in one pass over the nodes; returns the largest norm of the
+/// residual. That norm comes from the largest squared norm (comparisons, not `f64::max`, which
+/// handles NaN in a loop every Newton iteration runs): the square root is monotone and correctly
+/// rounded, so it is the largest of the norms to the bit. The relaxation and the force solve both
+/// start their Newton steps with it.
+pub(crate) fn residual_pass(
+    internal: &[V2],
+    applied: &[V2],
+    tol: f64,
+    grad: &mut [V2],
+    seed: &mut [bool],
+    rhs: &mut [V2],
+) -> f64 {
+    let mut g2max: f64 = 0.0;
+    let rows = grad.iter_mut().zip(seed.iter_mut()).zip(rhs.iter_mut());
+    for (((g, s), r), (gi, fa)) in rows.zip(internal.iter().zip(applied)) {
+        *g = gi - fa;
+        let g2 = g.norm_squared();
+        if g2 > g2max {
+            g2max = g2;
+        }
+        *s = g.norm() > tol;
+        *r = -*g;
+    }
+    g2max.sqrt()
+}
+
 /// Per-step spring laws of one vehicle (history frozen at the start of the step).
 pub struct Springs<'a> {
     pub model: &'a VehicleModel,
@@ -583,22 +611,8 @@ impl Springs<'_> {
             stats.iterations = it + 1;
             let scale = 1.0 + fmax + ws.cache.max_spring_force();
             let tol = (1e-9 * scale).max(floor);
-            // The residual, its largest norm (from the largest squared norm: the square root is
-            // monotone and correctly rounded), and for the Newton step the seeds of its windows
-            // (nodes within tolerance outside the chains of the unbalanced ones stay put) and its
-            // right-hand side, in one pass over the nodes.
-            let mut g2max: f64 = 0.0;
-            let rows = ws.grad.iter_mut().zip(&mut ws.seed).zip(&mut ws.rhs);
-            for (((g, s), r), (gi, fi)) in rows.zip(ws.cache.grad.iter().zip(f)) {
-                *g = gi - fi;
-                let g2 = g.norm_squared();
-                if g2 > g2max {
-                    g2max = g2;
-                }
-                *s = g.norm() > tol;
-                *r = -*g;
-            }
-            let gmax = g2max.sqrt();
+            // Nodes within tolerance outside the chains of the unbalanced ones stay put.
+            let gmax = residual_pass(&ws.cache.grad, f, tol, &mut ws.grad, &mut ws.seed, &mut ws.rhs);
             // Converged, or stalled at round-off (no 10 % gain in three iterations, already tiny).
             let stalled = recent.len() == 3 && gmax > 0.9 * recent[0] && gmax < 1e-6 * scale;
             if gmax <= tol || stalled {

@@ -38,7 +38,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::cyclic::Windowed;
-use crate::equilibrium::{GradientCache, LineTerms, Springs, line_root};
+use crate::equilibrium::{GradientCache, LineTerms, Springs, line_root, residual_pass};
 use crate::geometry::V2;
 use crate::law::SpringBranches;
 use crate::model::VehicleModel;
@@ -548,18 +548,8 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
             let tol = NEWTON_TOLERANCE * scale;
             let mut gmax: f64 = 0.0;
             for (w, &v) in work.iter_mut().zip(&involved) {
-                let mut g2: f64 = 0.0;
-                let rows = w.grad.iter_mut().zip(&mut w.seed).zip(&mut w.rhs);
-                for (((g, s), r), (gi, fa)) in rows.zip(w.cache.grad.iter().zip(&veh[v].f)) {
-                    *g = gi - fa;
-                    let g2i = g.norm_squared();
-                    if g2i > g2 {
-                        g2 = g2i;
-                    }
-                    *s = g.norm() > tol;
-                    *r = -*g;
-                }
-                gmax = gmax.max(g2.sqrt());
+                let g = residual_pass(&w.cache.grad, &veh[v].f, tol, &mut w.grad, &mut w.seed, &mut w.rhs);
+                gmax = gmax.max(g);
             }
             if gmax <= tol {
                 balanced = true;
