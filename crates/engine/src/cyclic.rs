@@ -272,13 +272,8 @@ impl Windowed {
         // two): a pass over the whole ring cost as much as factorising a long contact's chains.
         let mut ranges = std::mem::take(&mut self.ranges);
         ranges.clear();
-        for &(first, len, _) in &self.chains {
-            if first + len > n {
-                ranges.push((first, n));
-                ranges.push((0, first + len - n));
-            } else {
-                ranges.push((first, first + len));
-            }
+        for c in 0..self.chains.len() {
+            ranges.extend(self.chain_nodes(c).into_iter().filter(|r| !r.is_empty()).map(|r| (r.start, r.end)));
         }
         ranges.sort_unstable();
         for &(a, b) in &ranges {
@@ -380,11 +375,12 @@ impl Windowed {
                 // Forward sweep into `out`, then back substitution in place. The sweep is zero up
                 // to the first non-zero right-hand side: the force solve's per-link columns have
                 // one or two, somewhere along the chain.
-                let lead = if first + len <= n {
-                    rhs[first..first + len].iter().take_while(|r| **r == V::zeros()).count()
-                } else {
-                    (0..len).take_while(|&p| rhs[ring_add(first, p, n)] == V::zeros()).count()
-                };
+                let [head, tail] = self.chain_nodes(c);
+                let zeros = |r: &[V]| r.iter().take_while(|x| **x == V::zeros()).count();
+                let mut lead = zeros(&rhs[head.clone()]);
+                if lead == head.len() {
+                    lead += zeros(&rhs[tail]);
+                }
                 let mut prev = V::zeros();
                 let mut i = first;
                 for _ in 0..lead {
