@@ -27,7 +27,7 @@ use nalgebra::Matrix2;
 
 use crate::cyclic::{BlockCyclic, Windowed};
 use crate::geometry::{V2, ring_next, ring_prev};
-use crate::law::SpringBranches;
+use crate::law::{KINK_M, SpringBranches};
 use crate::model::{Spring, VehicleModel};
 
 const MAX_NEWTON: usize = 60;
@@ -658,6 +658,29 @@ impl Springs<'_> {
         stats
     }
 
+    /// The tangent corrections for the springs that sit on their kink at `u` (at the largest crush
+    /// they reached) and that the direction `d` unloads: node, and the unloading slope less the
+    /// loading one (what [`Branch::stiffness`] took there) as that node's diagonal block. Only
+    /// the normal springs: see [`crate::forces`] for why.
+    pub fn kink_unloading(&self, u: &[V2], d: &[V2], nodes: &[usize], out: &mut Vec<(usize, Matrix2<f64>)>) {
+        let m = self.model;
+        out.clear();
+        for &i in nodes {
+            let mut dh = Matrix2::zeros();
+            for s in [2 * i, 2 * i + 1] {
+                let sp = &m.springs[s];
+                let br = &self.branches[s].normal;
+                let c = -sp.normal.dot(&u[i]);
+                if br.c_max > 0.0 && (c - br.c_max).abs() <= KINK_M && sp.normal.dot(&d[i]) > 0.0 {
+                    dh += sp.width * (br.ku - m.laws[sp.law].slope(c)) * sp.normal * sp.normal.transpose();
+                }
+            }
+            if dh != Matrix2::zeros() {
+                out.push((i, dh));
+            }
+        }
+    }
+
     /// Prepares [`Springs::line_derivative`] for the line `u + α·d`, where `d` vanishes off
     /// `nodes`; `rods` must hold every rod with an end in `nodes`.
     pub fn prepare_line(&self, u: &[V2], d: &[V2], nodes: &[usize], rods: &[usize], out: &mut LineTerms) {
@@ -820,6 +843,51 @@ pub(crate) mod tests {
             SpringBranches::new(&model.laws[model.springs[s].law], &model.tangential_laws[model.springs[s].law], &h);
         let e2 = check(&mut cache, &u, &branches);
         assert_ne!(e1.to_bits(), e2.to_bits(), "the new law must be seen");
+    }
+
+    /// A spring on its kink that a direction unloads gets the unloading slope in place of the
+    /// loading one: the loading tangent plus the correction is the unloading tangent there.
+    #[test]
+    fn kink_unloading_turns_the_loading_tangent_into_the_unloading_one() {
+        let model = sheared_box(40);
+        let n = model.node_count();
+        let mut branches = fresh(&model);
+        // A node in the middle of the front, both its springs with the normal +x.
+        let i = (0..n).find(|&i| model.anchors[i].x > 1.99 && model.anchors[i].y.abs() < 0.2).expect("front node");
+        let normal = model.springs[2 * i].normal;
+        assert!((model.springs[2 * i + 1].normal - normal).norm() < 1e-12);
+        let c_max = 0.05;
+        let h = crate::law::SpringHistory { c_max, t_peak: 0.0 };
+        for s in [2 * i, 2 * i + 1] {
+            let law = model.springs[s].law;
+            branches[s] = SpringBranches::new(&model.laws[law], &model.tangential_laws[law], &h);
+        }
+        let sp = Springs { model: &model, branches: &branches };
+        let mut u = vec![V2::zeros(); n];
+        u[i] = -c_max * normal;
+        let nodes: Vec<usize> = (0..n).collect();
+        let mut out = Vec::new();
+        let mut d = vec![V2::zeros(); n];
+        // Pushed further in: the loading slope stays.
+        d[i] = -1e-3 * normal;
+        sp.kink_unloading(&u, &d, &nodes, &mut out);
+        assert!(out.is_empty(), "{out:?}");
+        // Let out: the unloading slope.
+        d[i] = 1e-3 * normal;
+        sp.kink_unloading(&u, &d, &nodes, &mut out);
+        assert_eq!(out.len(), 1);
+        assert_eq!(out[0].0, i);
+        let mut loading = GradientCache::new(n);
+        loading.compute_all(&sp, &u);
+        let mut unloading = GradientCache::with_tangent(n, true);
+        unloading.compute_all(&sp, &u);
+        let (kl, ku) = (loading.hess.diag[i], unloading.hess.diag[i]);
+        assert!((ku - kl).norm() > 1.0, "the slopes differ: {kl} {ku}");
+        assert!((kl + out[0].1 - ku).norm() <= 1e-9 * ku.norm(), "{} vs {ku}", kl + out[0].1);
+        // Off its kink (on the unloading line): nothing to correct.
+        u[i] = -0.8 * c_max * normal;
+        sp.kink_unloading(&u, &d, &nodes, &mut out);
+        assert!(out.is_empty(), "{out:?}");
     }
 
     #[test]

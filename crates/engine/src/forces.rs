@@ -34,6 +34,21 @@
 //! cut the Newton iterations from 288 to 230 and the run's instructions by 13 % (2 % in its
 //! run-out); a second round of looking ahead gained nothing, nor did looking ahead only at links
 //! switching on (280 iterations) or only at links switching off (249), nor at rods going taut.
+//!
+//! **Springs on their kinks.** A solve starts from the last step's loaded shape, where every
+//! spring that step loaded sits on its kink (at the largest crush it reached), and the tangent
+//! there takes the loading slope ([`crate::law::Branch::stiffness`]): the next load most often
+//! pushes further. Where the contact moves on, the first direction unloads some of them instead,
+//! and with the loading slope it overshoots their spring-back by the ratio of the two slopes
+//! (the unloading line is about `1/e²` times steeper), so the line search stops short. The
+//! solve's first direction is therefore computed again, once, with those springs' unloading
+//! slope ([`Springs::kink_unloading`]; both branches give the same force at the kink, so only
+//! the tangent changes) from the same links' model, and kept if it descends. On the example
+//! impact this took the Newton iterations from 231 to 221, the line-search evaluations from 437
+//! to 330 and the instructions by 4.6 %; in its run-out the second factorisations cost what they
+//! save (−0.04 %). Doing it at every Newton step cost more than it gained (the run-out +2.8 %:
+//! after the first step the springs are off their kinks, and the test is a pass over the
+//! windows), and so did the shear springs' kinks too (impact −1.2 %, run-out +2.1 %).
 
 use nalgebra::{DMatrix, DVector};
 
@@ -168,9 +183,25 @@ pub struct ForceScratch {
     rods: Vec<usize>,
     /// The springs and rods along the current Newton direction, for the line search.
     line: LineTerms,
+    /// Tangent corrections of the springs on their kinks that the first direction unloads.
+    kinks: Vec<(usize, nalgebra::Matrix2<f64>)>,
 }
 
 impl ForceScratch {
+    /// Factorises the windows of the cached tangent from the seeds and solves `dir0 = H⁻¹·rhs`
+    /// on them; `false` if a window is singular. The windows changed, so every `H⁻¹ g_l` is
+    /// solved again when it is needed.
+    fn factor_windows(&mut self) -> bool {
+        if !self.window.refactor(&self.cache.hess, &self.seed) {
+            return false;
+        }
+        self.dir0.iter_mut().for_each(|d| *d = V2::zeros());
+        self.window.solve_into(&self.rhs, &mut self.dir0);
+        self.spare.append(&mut self.z);
+        self.window.rods_into(&mut self.rods);
+        true
+    }
+
     /// Ready for a solve of a contour starting from `u`, keeping the buffers' allocations.
     fn reset(&mut self, u: &[V2]) {
         let n = u.len();
@@ -344,6 +375,44 @@ impl LinkSolve {
                 }
             }
         }
+    }
+}
+
+/// The Newton direction again, with the tangent corrections in each vehicle's `kinks` added to
+/// its tangent for the factorisation (and taken out again after it), and the links' model of
+/// `active` and `shift`. Its slope from `slope` if it descends; otherwise `None`, and the
+/// direction before it is put back.
+fn unloading_direction(
+    work: &mut [ForceScratch],
+    wb: &mut Woodbury,
+    active: &[usize],
+    shift: &[(usize, f64)],
+    kappa: f64,
+    mut slope: impl FnMut(&[ForceScratch]) -> f64,
+) -> Option<f64> {
+    let mut ok = true;
+    for w in work.iter_mut() {
+        w.fallback.clone_from(&w.dir);
+        for &(i, dh) in &w.kinks {
+            w.cache.hess.diag[i] += dh;
+        }
+        ok = ok && w.factor_windows();
+        for &(i, dh) in &w.kinks {
+            w.cache.hess.diag[i] -= dh;
+        }
+    }
+    if ok {
+        wb.new_windows(wb.nl);
+        ok = wb.direction(work, active, shift, kappa);
+    }
+    let s = if ok { slope(work) } else { f64::NAN };
+    if s < 0.0 {
+        Some(s)
+    } else {
+        for w in work.iter_mut() {
+            std::mem::swap(&mut w.dir, &mut w.fallback);
+        }
+        None
     }
 }
 
@@ -594,15 +663,10 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                 for e in &w.entries {
                     w.seed[e.node] = true;
                 }
-                if !w.window.refactor(&w.cache.hess, &w.seed) {
+                if !w.factor_windows() {
                     ok = false;
                     break;
                 }
-                w.dir0.iter_mut().for_each(|d| *d = V2::zeros());
-                w.window.solve_into(&w.rhs, &mut w.dir0);
-                // The windows changed: every `H⁻¹ g_l` is solved again when it is needed.
-                w.spare.append(&mut w.z);
-                w.window.rods_into(&mut w.rods);
             }
             if !ok {
                 break;
@@ -661,6 +725,32 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                 }
                 closure_rate(&work, &mut c1);
                 slope = slope_of(&work, &c1);
+                ahead = false;
+            }
+            // The solve's first step starts where the last one ended, with the springs it loaded
+            // on their kinks: those this direction unloads take the unloading slope, and the
+            // direction is computed again from the same links' model (see the module docs).
+            if out.newton == 1 && slope < 0.0 {
+                let mut any = false;
+                for (w, &v) in work.iter_mut().zip(&involved) {
+                    veh[v].springs().kink_unloading(&veh[v].u, &w.dir, w.window.covered(), &mut w.kinks);
+                    any |= !w.kinks.is_empty();
+                }
+                if any {
+                    if !ahead {
+                        active.clear();
+                        active.extend((0..nl).filter(|&l| force[l] != 0.0));
+                        shift.clear();
+                    }
+                    if let Some(s) = unloading_direction(&mut work, &mut wb, &active, &shift, kappa, |work| {
+                        closure_rate(work, &mut c1);
+                        slope_of(work, &c1)
+                    }) {
+                        slope = s;
+                    } else {
+                        closure_rate(&work, &mut c1);
+                    }
+                }
             }
             if predicted && !(slope < 0.0) {
                 // Not a descent direction after all: take the plain Newton step instead.
