@@ -27,7 +27,7 @@ use nalgebra::Matrix2;
 
 use crate::cyclic::{BlockCyclic, Windowed};
 use crate::geometry::{V2, ring_next, ring_prev};
-use crate::law::{KINK_M, SpringBranches};
+use crate::law::SpringBranches;
 use crate::model::{Spring, VehicleModel};
 
 const MAX_NEWTON: usize = 60;
@@ -660,8 +660,8 @@ impl Springs<'_> {
 
     /// The tangent corrections for the springs that sit on their kink at `u` (at the largest crush
     /// they reached) and that the direction `d` unloads: node, and the unloading slope less the
-    /// loading one (what [`Branch::stiffness`] took there) as that node's diagonal block. Only
-    /// the normal springs: see [`crate::forces`] for why.
+    /// loading one (what [`crate::law::Branch::stiffness`] took there) as that node's diagonal
+    /// block. Only the normal springs: see [`crate::forces`] for why.
     pub fn kink_unloading(&self, u: &[V2], d: &[V2], nodes: &[usize], out: &mut Vec<(usize, Matrix2<f64>)>) {
         let m = self.model;
         out.clear();
@@ -671,7 +671,7 @@ impl Springs<'_> {
                 let sp = &m.springs[s];
                 let br = &self.branches[s].normal;
                 let c = -sp.normal.dot(&u[i]);
-                if br.c_max > 0.0 && (c - br.c_max).abs() <= KINK_M && sp.normal.dot(&d[i]) > 0.0 {
+                if br.c_max > 0.0 && br.on_kink(c) && sp.normal.dot(&d[i]) > 0.0 {
                     dh += sp.width * (br.ku - m.laws[sp.law].slope(c)) * sp.normal * sp.normal.transpose();
                 }
             }

@@ -46,7 +46,7 @@
 //! the tangent changes) from the same links' model, and kept if it descends. On the example
 //! impact this took the Newton iterations from 231 to 221, the line-search evaluations from 437
 //! to 330 and the instructions by 4.6 %; in its run-out the second factorisations cost what they
-//! save (−0.04 %). Doing it at every Newton step cost more than it gained (the run-out +2.8 %:
+//! save (+0.05 %). Doing it at every Newton step cost more than it gained (the run-out +2.8 %:
 //! after the first step the springs are off their kinks, and the test is a pass over the
 //! windows), and so did the shear springs' kinks too (impact −1.2 %, run-out +2.1 %).
 
@@ -185,6 +185,8 @@ pub struct ForceScratch {
     line: LineTerms,
     /// Tangent corrections of the springs on their kinks that the first direction unloads.
     kinks: Vec<(usize, nalgebra::Matrix2<f64>)>,
+    /// The cached tangent's blocks at those nodes while the corrections are in.
+    kink_blocks: Vec<nalgebra::Matrix2<f64>>,
 }
 
 impl ForceScratch {
@@ -200,6 +202,21 @@ impl ForceScratch {
         self.spare.append(&mut self.z);
         self.window.rods_into(&mut self.rods);
         true
+    }
+
+    /// [`ForceScratch::factor_windows`] of the cached tangent with the corrections in `kinks`
+    /// added; the cached tangent is then given back its blocks, to the bit.
+    fn factor_windows_with_kinks(&mut self) -> bool {
+        self.kink_blocks.clear();
+        for &(i, dh) in &self.kinks {
+            self.kink_blocks.push(self.cache.hess.diag[i]);
+            self.cache.hess.diag[i] += dh;
+        }
+        let ok = self.factor_windows();
+        for (&(i, _), &h) in self.kinks.iter().zip(&self.kink_blocks) {
+            self.cache.hess.diag[i] = h;
+        }
+        ok
     }
 
     /// Ready for a solve of a contour starting from `u`, keeping the buffers' allocations.
@@ -378,10 +395,10 @@ impl LinkSolve {
     }
 }
 
-/// The Newton direction again, with the tangent corrections in each vehicle's `kinks` added to
-/// its tangent for the factorisation (and taken out again after it), and the links' model of
-/// `active` and `shift`. Its slope from `slope` if it descends; otherwise `None`, and the
-/// direction before it is put back.
+/// The Newton direction again, from the tangent with the corrections in each vehicle's `kinks`
+/// (the cached tangent itself is left as it was) and the links' model of `active` and `shift`.
+/// Its slope from `slope` if it descends; otherwise `None`, with the direction before it put back
+/// (and the windows of the cached tangent, if a corrected one was singular).
 fn unloading_direction(
     work: &mut [ForceScratch],
     wb: &mut Woodbury,
@@ -390,30 +407,33 @@ fn unloading_direction(
     kappa: f64,
     mut slope: impl FnMut(&[ForceScratch]) -> f64,
 ) -> Option<f64> {
-    let mut ok = true;
+    let mut factored = true;
     for w in work.iter_mut() {
         w.fallback.clone_from(&w.dir);
-        for &(i, dh) in &w.kinks {
-            w.cache.hess.diag[i] += dh;
-        }
-        ok = ok && w.factor_windows();
-        for &(i, dh) in &w.kinks {
-            w.cache.hess.diag[i] -= dh;
-        }
+        factored = factored && w.factor_windows_with_kinks();
     }
-    if ok {
+    let ok = factored && {
         wb.new_windows(wb.nl);
-        ok = wb.direction(work, active, shift, kappa);
-    }
+        wb.direction(work, active, shift, kappa)
+    };
     let s = if ok { slope(work) } else { f64::NAN };
     if s < 0.0 {
-        Some(s)
-    } else {
-        for w in work.iter_mut() {
-            std::mem::swap(&mut w.dir, &mut w.fallback);
-        }
-        None
+        return Some(s);
     }
+    for w in work.iter_mut() {
+        std::mem::swap(&mut w.dir, &mut w.fallback);
+    }
+    if !factored {
+        // A singular window leaves its vehicle's windows empty, and the line search runs over
+        // them: the cached tangent's again, which factorised a moment ago (the same numbers, so
+        // they do again).
+        for w in work.iter_mut() {
+            let again = w.factor_windows();
+            debug_assert!(again, "the windows of the cached tangent factorised before");
+        }
+        wb.new_windows(wb.nl);
+    }
+    None
 }
 
 /// Factorises the symmetric positive definite `a` (`n × n`, column-major; its lower triangle is
@@ -718,6 +738,8 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                 s + (0..nl).filter(|&l| force[l] < 0.0).map(|l| force[l] * c1[l]).sum::<f64>()
             };
             let mut slope = slope_of(&work, &c1);
+            // Whether the direction is the look-ahead model's (`ahead` says it was tried).
+            let mut from_ahead = ahead;
             if ahead && !(slope < 0.0) {
                 // The model's direction does not descend: the plain Newton direction instead.
                 for w in work.iter_mut() {
@@ -725,7 +747,7 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                 }
                 closure_rate(&work, &mut c1);
                 slope = slope_of(&work, &c1);
-                ahead = false;
+                from_ahead = false;
             }
             // The solve's first step starts where the last one ended, with the springs it loaded
             // on their kinks: those this direction unloads take the unloading slope, and the
@@ -737,7 +759,7 @@ pub fn solve(delta: &[f64], entries: &[Entry], veh: &mut [VehicleSolve], tol: f6
                     any |= !w.kinks.is_empty();
                 }
                 if any {
-                    if !ahead {
+                    if !from_ahead {
                         active.clear();
                         active.extend((0..nl).filter(|&l| force[l] != 0.0));
                         shift.clear();

@@ -298,6 +298,14 @@ impl Branch {
         }
     }
 
+    /// Whether `c` is on the kink at the largest crush, where the two slopes meet:
+    /// [`Branch::stiffness`] takes the loading one there, [`Branch::unloading_stiffness`] (for a
+    /// spring that has been loaded) the unloading one. The same comparisons as theirs, to the bit.
+    #[inline]
+    pub fn on_kink(&self, c: f64) -> bool {
+        c >= self.c_max - KINK_M && c <= self.c_max + KINK_M
+    }
+
     /// Tangent stiffness per width at `c`. At the kink itself (`c = c_max`, where a spring is left
     /// after being loaded) this is the loading slope: a Newton step from a loaded state looks
     /// in the direction of more load, and a stiff unloading slope there would make it overshoot.
