@@ -248,7 +248,7 @@ impl Windowed {
                 let mut fac = self.pool.pop().unwrap_or_default();
                 if !factor_into(&h.diag, &h.upper, &mut fac) {
                     self.pool.push(fac);
-                    return false;
+                    return self.refuse();
                 }
                 (0, n, ChainFactor::Many(fac))
             } else {
@@ -258,7 +258,7 @@ impl Windowed {
                     len += 1;
                 }
                 let Some(f) = self.chain_factor(h, first, len) else {
-                    return false;
+                    return self.refuse();
                 };
                 (first, len, f)
             };
@@ -281,6 +281,19 @@ impl Windowed {
         }
         self.ranges = ranges;
         true
+    }
+
+    /// Leaves no windows after a singular chain: the chains found before it are dropped, and so is
+    /// the node-to-chain map, which the next `refactor` would otherwise reset only over the nodes
+    /// covered (none), keeping the dropped chains' numbers for their nodes.
+    fn refuse(&mut self) -> bool {
+        for (_, _, f) in self.chains.drain(..) {
+            if let ChainFactor::Many(fac) = f {
+                self.pool.push(fac);
+            }
+        }
+        self.chain_of.clear();
+        false
     }
 
     fn chain_factor(&mut self, h: &BlockCyclic, first: usize, len: usize) -> Option<ChainFactor> {
@@ -594,6 +607,35 @@ mod tests {
             for i in 0..n {
                 assert!((x[i] - y[i]).norm() < 1e-10, "cuts {cuts:?}, seeds {seeds:?}, node {i}");
             }
+        }
+    }
+
+    /// A refused factorisation leaves no windows, and the next one of a regular matrix is whole:
+    /// the chains found before the singular one must not keep their nodes.
+    #[test]
+    fn a_window_after_a_singular_one_is_whole() {
+        let n = 20;
+        let mut h = sample(n);
+        // Two chains, cut at rods 4 and 12; the second (nodes 5..=12) singular at node 9.
+        for k in [4usize, 12] {
+            h.upper[k] = M2::zeros();
+        }
+        let good = h.clone();
+        h.diag[9] = M2::zeros();
+        h.upper[8] = M2::zeros();
+        h.upper[9] = M2::zeros();
+        let seed: Vec<bool> = (0..n).map(|i| i == 0 || i == 6 || i == 9).collect();
+        let mut win = Windowed::default();
+        assert!(!win.refactor(&h, &seed), "node 9 alone is singular");
+        assert!(win.covered().is_empty());
+        assert!((0..n).all(|i| win.chain_of(i).is_none() && !win.covers(i)));
+        assert!(win.refactor(&good, &seed));
+        let expected = good.factor_active(&seed).expect("definite");
+        assert_eq!(win.covered(), expected.covered());
+        let b: Vec<V> = (0..n).map(|i| V::new((i as f64).sin(), 1.0)).collect();
+        let (x, y) = (win.solve(&b), expected.solve(&b));
+        for i in 0..n {
+            assert_eq!(x[i], y[i], "node {i}");
         }
     }
 
