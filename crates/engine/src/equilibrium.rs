@@ -538,13 +538,9 @@ impl Springs<'_> {
         let t = sp.tangent.dot(&ui);
         let br = &self.branches[s];
         let (law, tlaw) = (&m.laws[sp.law], &m.tangential_laws[sp.law]);
-        let fc = br.normal.force(law, c);
-        let g = sp.width * (-fc * sp.normal + br.t_force(tlaw, t) * sp.tangent);
-        let (kn, kt) = if unloading {
-            (br.normal.unloading_stiffness(law, c), br.t_unloading_stiffness(tlaw, t))
-        } else {
-            (br.normal.stiffness(law, c), br.t_stiffness(tlaw, t))
-        };
+        let (fc, kn) = br.normal.force_stiffness(law, c, unloading);
+        let (ft, kt) = br.t_force_stiffness(tlaw, t, unloading);
+        let g = sp.width * (-fc * sp.normal + ft * sp.tangent);
         let h = sp.width * (kn * sp.normal * sp.normal.transpose() + kt * sp.tangent * sp.tangent.transpose());
         (g, (sp.width * fc).abs(), h)
     }

@@ -191,6 +191,28 @@ impl ZoneLaw {
         k.max(self.slope_floor)
     }
 
+    /// [`ZoneLaw::force`] and [`ZoneLaw::slope`] at once, to the bit: the gradient cache needs
+    /// both for every spring it evaluates, and one pass over the curve serves them.
+    #[inline]
+    pub fn force_slope(&self, c: f64) -> (f64, f64) {
+        let c = c.max(0.0);
+        let (f, k) = match &self.load {
+            LoadCurve::Campbell { a_n_per_m: a, b_n_per_m2: b } => {
+                if *a > 0.0 && c < THRESHOLD_RAMP_M {
+                    let k = a / THRESHOLD_RAMP_M + b;
+                    (k * c, k)
+                } else {
+                    (a + b * c, *b)
+                }
+            }
+            LoadCurve::Points(p) => {
+                let (_, c0, f0, k) = segment(p, c);
+                (f0 + k * (c - c0), k)
+            }
+        };
+        (f, k.max(self.slope_floor))
+    }
+
     /// The law of the tangential springs: this one scaled by `tangential_ratio` (floored at
     /// [`MIN_TANGENTIAL_RATIO`]).
     pub fn tangential(&self) -> ZoneLaw {
@@ -314,6 +336,22 @@ impl Branch {
         if c >= self.c_max - KINK_M { law.slope(c) } else { self.ku }
     }
 
+    /// [`Branch::force`] and the tangent stiffness ([`Branch::unloading_stiffness`] if
+    /// `unloading`, else [`Branch::stiffness`]) at once, to the bit, with the loading curve
+    /// evaluated once.
+    #[inline]
+    pub fn force_stiffness(&self, law: &ZoneLaw, c: f64, unloading: bool) -> (f64, f64) {
+        if c > self.c_max {
+            let (f, k) = law.force_slope(c);
+            // Above the largest crush only a spring about to unload, within the kink, takes
+            // the unloading slope (a spring never loaded has no kink: `c_max == 0`).
+            if unloading && c <= self.c_max + KINK_M && self.c_max != 0.0 { (f, self.ku) } else { (f, k) }
+        } else {
+            let k = if unloading { self.unloading_stiffness(law, c) } else { self.stiffness(law, c) };
+            (self.ku * (c - self.c_perm), k)
+        }
+    }
+
     /// Tangent stiffness per width at `c` for a spring about to unload: like
     /// [`Branch::stiffness`], but at the kink itself the unloading slope. A contour that relaxes
     /// from a loaded state leaves every loaded spring's kink outward, along the steep unloading
@@ -386,6 +424,18 @@ impl SpringBranches {
         if self.t_sign == 0.0 { law.slope(t.abs()) } else { self.tangential.stiffness(law, self.t_sign * t) }
     }
 
+    /// Tangential counterpart of [`Branch::force_stiffness`].
+    #[inline]
+    pub fn t_force_stiffness(&self, law: &ZoneLaw, t: f64, unloading: bool) -> (f64, f64) {
+        if self.t_sign == 0.0 {
+            let (f, k) = law.force_slope(t.abs());
+            (t.signum() * f, k)
+        } else {
+            let (f, k) = self.tangential.force_stiffness(law, self.t_sign * t, unloading);
+            (self.t_sign * f, k)
+        }
+    }
+
     /// Tangential counterpart of [`Branch::unloading_stiffness`].
     #[inline]
     pub fn t_unloading_stiffness(&self, law: &ZoneLaw, t: f64) -> f64 {
@@ -437,6 +487,48 @@ mod tests {
         let b = law.branch(0.2);
         assert_relative_eq!(b.ku, 5.0e6, max_relative = 1e-12);
         assert_relative_eq!(b.c_perm, 0.2 - law.force(0.2) / 5.0e6, max_relative = 1e-12);
+    }
+
+    /// The combined evaluations give what the separate ones give, to the bit, on either side of
+    /// and on every kink (zero crush, the ramp's end, the largest crush), loaded or virgin, for
+    /// both curve kinds and both signs of shear.
+    #[test]
+    fn combined_evaluations_are_the_separate_ones() {
+        let laws = [
+            ZoneLaw::new(LoadCurve::Campbell { a_n_per_m: 5.0e4, b_n_per_m2: 4.0e5 }, Unloading::Restitution(0.1), 0.5),
+            ZoneLaw::new(
+                LoadCurve::Points(vec![(0.0, 0.0), (0.1, 1.0e5), (0.3, 1.5e5)]),
+                Unloading::Stiffness(5.0e6),
+                0.5,
+            ),
+        ];
+        for law in &laws {
+            let tlaw = law.tangential();
+            for c_max in [0.0, 2e-4, 0.12] {
+                let br = law.branch(c_max);
+                let mut cs = vec![-0.01, 0.0, THRESHOLD_RAMP_M, 0.05, 0.1, 0.2, 0.4];
+                cs.extend([c_max - KINK_M, c_max, c_max + KINK_M, c_max + 2.0 * KINK_M, c_max - 1e-6, c_max + 1e-6]);
+                for &c in &cs {
+                    assert_eq!(law.force_slope(c), (law.force(c), law.slope(c)));
+                    assert_eq!(br.force_stiffness(law, c, false), (br.force(law, c), br.stiffness(law, c)));
+                    assert_eq!(br.force_stiffness(law, c, true), (br.force(law, c), br.unloading_stiffness(law, c)));
+                    for t_peak in [0.0, 0.05, -0.05] {
+                        let h = SpringHistory { c_max, t_peak };
+                        let sb = SpringBranches::new(law, &tlaw, &h);
+                        for t in [c, -c] {
+                            assert_eq!(
+                                sb.t_force_stiffness(&tlaw, t, false),
+                                (sb.t_force(&tlaw, t), sb.t_stiffness(&tlaw, t))
+                            );
+                            assert_eq!(
+                                sb.t_force_stiffness(&tlaw, t, true),
+                                (sb.t_force(&tlaw, t), sb.t_unloading_stiffness(&tlaw, t))
+                            );
+                        }
+                    }
+                }
+            }
+        }
     }
 
     #[test]
