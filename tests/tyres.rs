@@ -90,6 +90,20 @@ fn free_rolling_at_constant_steer_follows_the_kinematic_radius() {
     assert!((radius / exact - 1.0).abs() < 0.02, "radius {radius} m vs {exact} m");
 }
 
+/// The oblique example with the inputs the Monte Carlo example varies (`examples/uncertainty/`:
+/// A's and B's speeds in km/h, B's heading in degrees, the road friction, A's mass in kg), run
+/// with its history.
+fn monte_carlo_sample(inputs: [f64; 5]) -> recontour_engine::SimResult {
+    let [speed_a, speed_b, heading_b, mu, mass_a] = inputs;
+    let mut s = oblique_example();
+    s.vehicles[0].velocity.speed_kmh = speed_a;
+    s.vehicles[1].velocity.speed_kmh = speed_b;
+    s.vehicles[1].position.heading_deg = heading_b;
+    s.environment.road_friction = mu;
+    s.vehicles[0].vehicle.as_mut().expect("inline vehicle").mass_kg = mass_a;
+    simulate(&s, &RunOptions { history: true }, &mut NoObserver).expect("runs")
+}
+
 /// A sample of the Monte Carlo example (A 55.7 km/h and 1413 kg, B 36.5 km/h at 148.9 deg, road
 /// friction 0.744) in which the cars end pressed together: they slide on in contact for about 5 s
 /// and then crawl at a few millimetres per second, the regularised tyre forces fading with the
@@ -98,13 +112,13 @@ fn free_rolling_at_constant_steer_follows_the_kinematic_radius() {
 /// round-off parted them; now they come to rest in contact once both are below the rest speeds.
 #[test]
 fn cars_pressed_together_come_to_rest_in_contact_once_both_are_below_the_rest_speeds() {
-    let mut s = oblique_example();
-    s.vehicles[0].velocity.speed_kmh = 55.74189241697994;
-    s.vehicles[1].velocity.speed_kmh = 36.47849318027134;
-    s.vehicles[1].position.heading_deg = 148.92343282604443;
-    s.environment.road_friction = 0.7436950448153873;
-    s.vehicles[0].vehicle.as_mut().expect("inline vehicle").mass_kg = 1413.0705864337845;
-    let r = simulate(&s, &RunOptions { history: true }, &mut NoObserver).expect("runs");
+    let r = monte_carlo_sample([
+        55.74189241697994,
+        36.47849318027134,
+        148.92343282604443,
+        0.7436950448153873,
+        1413.0705864337845,
+    ]);
     let (ra, rb) = (r.vehicles[0].rest.as_ref().expect("A rests"), r.vehicles[1].rest.as_ref().expect("B rests"));
     assert_eq!(ra.t_s, rb.t_s, "they stop together");
     assert!(
@@ -139,3 +153,62 @@ fn cars_pressed_together_come_to_rest_in_contact_once_both_are_below_the_rest_sp
 }
 
 const REST_KMH: f64 = REST_SPEED_MPS * KMH;
+
+/// A sample of the Monte Carlo example (A 42.8 km/h and 1380 kg, B 44.8 km/h at 151.8 deg, road
+/// friction 0.79) in which A comes to rest while B still slides along its side at a few km/h.
+/// Every touch used to wake A: its regularised tyre forces fade with the speed, so B pushed it
+/// along until it stopped again, 0 to 0.2 km/h from step to step, and A rested at 3.08 s and B,
+/// freed, rolled on to 10.7 s, 4 m further. A vehicle at rest now stays put while the contact
+/// pushes it with less than its tyres hold (`road_friction · m · g`, the grip the rule for
+/// coming to rest in contact uses): the ground takes the push, and B comes to rest against A.
+#[test]
+fn a_car_at_rest_stays_put_while_another_pushes_it_with_less_than_its_grip() {
+    let r = monte_carlo_sample([
+        42.82506252041867,
+        44.77492708279255,
+        151.79115543257845,
+        0.7910539817305133,
+        1380.251441858279,
+    ]);
+    let h = r.history.as_ref().expect("history");
+    let (ra, rb) = (r.vehicles[0].rest.as_ref().expect("A rests"), r.vehicles[1].rest.as_ref().expect("B rests"));
+    // From the step in which A first stops to the end of the run, A does not move at all, while
+    // B is still in contact with it for part of that time.
+    let ha = &h.vehicles[0];
+    let first = ha.speed_kmh.iter().position(|&v| v == 0.0).expect("A stops");
+    println!("A stops at {:.3} s, rests at {:.3} s; B rests at {:.3} s", h.t_s[first], ra.t_s, rb.t_s);
+    assert_eq!(h.t_s[first], ra.t_s, "A's rest is its first stop");
+    for k in first..h.t_s.len() {
+        assert_eq!(ha.speed_kmh[k], 0.0, "A woken at {} s", h.t_s[k]);
+        assert_eq!((ha.x_m[k], ha.y_m[k], ha.heading_deg[k]), (ha.x_m[first], ha.y_m[first], ha.heading_deg[first]));
+        if k > first {
+            // (In the step it stops in, its tyres still decelerate it.)
+            assert_eq!(ha.accel_g[k], 0.0, "A accelerates at {} s", h.t_s[k]);
+        }
+    }
+    // B slides on along A for most of a second and comes to rest against it: the contact lasts
+    // until B's rest, which ends the run.
+    let touching = r.impacts.last().expect("impacts").end_s;
+    assert!(touching > ra.t_s + 0.5, "B still slides along A after A stopped (contact until {touching} s)");
+    assert_eq!(rb.t_s, touching);
+    assert!(
+        r.diagnostics.warnings.iter().any(|w| w.starts_with("A and B came to rest in contact")),
+        "{:?}",
+        r.diagnostics.warnings
+    );
+    // A's shape at its stop, out of contact, was its permanent one; B's push while A was held
+    // loaded it elastically and no further, so at the end it is the permanent one again.
+    let at_stop = h.frames.iter().rfind(|f| f.t_s <= ra.t_s).expect("a frame before A's stop");
+    let last = h.frames.last().expect("frames");
+    // (Left loaded, it would end 0.1 mm off.)
+    assert_eq!(at_stop.contours_m[0], last.contours_m[0], "A's final shape is its permanent one");
+    assert_eq!(last.contours_m[0], r.vehicles[0].contour_final_m);
+    // The ground's reaction is booked as an external impulse: the balances still close (the
+    // angular one to what the impact's rotation leaves, 1.8e-4 with or without the rule; the
+    // ground takes kilonewtons for most of a second at a lever of metres, which unbooked would
+    // be of the order of the initial angular momentum).
+    let b = &r.balances;
+    assert!(b.momentum_residual_rel < 1e-9, "{b:?}");
+    assert!(b.angular_momentum_residual_rel < 1e-3, "{b:?}");
+    assert!(b.energy_residual_rel.abs() < 0.05, "{b:?}");
+}

@@ -36,6 +36,12 @@
 //! in the sample below) is left in the energy residual. Without this the pair crawled on under the
 //! regularised tyre forces for seconds of contact steps: one Monte Carlo sample of the example
 //! came to rest 2.5 s later and 12 mm further, both cars under 1 mm/s for its last second.
+//! By the same grip a vehicle at rest stays at rest while another pushes it with less than its
+//! tyres hold (the ground takes the contact's impulse, booked as external like the tyres'), and
+//! moves off when the push exceeds it. Before, any touch woke it, and its regularised tyre forces,
+//! which fade with the speed, let the other car push it along until it stopped again, from one
+//! step to the next: in 29 % of 2,000 Monte Carlo samples of the example a car was woken so, in
+//! 3 % ten times or more, and where it happened the rest positions hung on which steps it did.
 
 use crate::contact::{self, BodyView, Contact};
 use crate::contour::{Face, Zone};
@@ -440,6 +446,8 @@ impl State {
 struct StepReport {
     contacts: Vec<Contact>,
     in_contact: Vec<bool>,
+    /// Vehicles at rest that the step's contact force did not move (see [`Run::holds`]).
+    held: Vec<bool>,
     /// Contact force and moment found in this step (acting at its end).
     force_on: Vec<V2>,
     moment_on: Vec<f64>,
@@ -521,6 +529,13 @@ impl Run<'_> {
         }
     }
 
+    /// Whether vehicle `i`'s tyres hold a contact force `f` (within `road_friction · m · g`): a
+    /// vehicle at rest that another pushes less hard stays put, with the ground taking the push,
+    /// and vehicles pressed together come to rest together under such forces.
+    fn holds(&self, i: usize, f: V2) -> bool {
+        self.setup.road_mu > 0.0 && f.norm() <= self.setup.road_mu * self.models[i].mass_kg * self.setup.gravity
+    }
+
     /// Whether any pair of bodies' reaches ([`Run::reach`], grown by `travel`) overlap.
     fn bodies_near(&self, st: &State, travel: impl Fn(&VehicleRun, f64) -> f64 + Copy) -> bool {
         let boxes: Vec<Aabb> = (0..self.nb).map(|b| self.reach(st, b, travel)).collect();
@@ -563,6 +578,13 @@ impl Run<'_> {
         }
         // 1. Half kick with the contact forces of the end of the last step, then move (velocity Verlet).
         for (i, v) in st.vr.iter_mut().enumerate() {
+            if v.at_rest {
+                // Held by its tyres (see the rest rule at the end of the step): the ground takes
+                // the contact's impulse.
+                st.external_impulse -= v.force * (0.5 * dt);
+                st.external_ang_impulse -= (cross(v.pos, v.force) + v.moment) * 0.5 * dt;
+                continue;
+            }
             v.vel += v.force * (0.5 * dt / models[i].mass_kg);
             v.omega += v.moment * (0.5 * dt / models[i].inertia_kgm2);
             v.pos += v.vel * dt;
@@ -613,6 +635,7 @@ impl Run<'_> {
         let mut rep = StepReport {
             contacts: Vec::new(),
             in_contact: vec![false; nv],
+            held: vec![false; nv],
             force_on: vec![V2::zeros(); nv],
             moment_on: vec![0.0; nv],
             impulse: vec![V2::zeros(); nv],
@@ -878,8 +901,15 @@ impl Run<'_> {
                     w.force_scratch = std::mem::take(&mut solves[slot[i]].scratch);
                 }
             }
-            // Second half kick with the new forces, then the closing speeds after it.
+            // Second half kick with the new forces, then the closing speeds after it. A vehicle at
+            // rest stays at rest while the contact pushes it with less than its tyres hold.
             for (i, v) in st.vr.iter_mut().enumerate() {
+                rep.held[i] = v.at_rest && rep.in_contact[i] && self.holds(i, rep.force_on[i]);
+                if rep.held[i] {
+                    st.external_impulse -= rep.force_on[i] * (0.5 * dt);
+                    st.external_ang_impulse -= (cross(v.pos, rep.force_on[i]) + rep.moment_on[i]) * 0.5 * dt;
+                    continue;
+                }
                 v.vel += rep.force_on[i] * (0.5 * dt / models[i].mass_kg);
                 v.omega += rep.moment_on[i] * (0.5 * dt / models[i].inertia_kgm2);
             }
@@ -921,7 +951,7 @@ impl Run<'_> {
         for (i, v) in st.vr.iter_mut().enumerate() {
             if rep.in_contact[i] {
                 v.impacted = true;
-                v.at_rest = false;
+                v.at_rest = rep.held[i];
             } else if self.setup.road_mu > 0.0
                 && !v.at_rest
                 && v.force == V2::zeros()
@@ -1238,7 +1268,8 @@ fn run(
         // Episodes per vehicle: opened with the state before the step's force (vs at contact).
         for (i, v) in st.vr.iter().enumerate() {
             let log = &mut logs[i];
-            let accel = (rep.force_on[i] + rep.tyre_force[i]).norm() / models[i].mass_kg;
+            let accel =
+                if rep.held[i] { 0.0 } else { (rep.force_on[i] + rep.tyre_force[i]).norm() / models[i].mass_kg };
             if v.at_rest {
                 log.rest_t.get_or_insert(t);
             } else {
@@ -1354,20 +1385,26 @@ fn run(
         // balances and history are recorded, so the history ends on the state the result reports.
         if setup.road_mu > 0.0
             && open_impact.is_some()
-            && st.vr.iter().zip(models).enumerate().all(|(i, (v, m))| {
+            && st.vr.iter().enumerate().all(|(i, v)| {
                 v.at_rest
                     || rep.in_contact[i]
                         && v.vel.norm() < REST_SPEED_MPS
                         && v.omega.abs().to_degrees() < REST_YAW_DEGS
-                        && rep.force_on[i].norm() <= setup.road_mu * m.mass_kg * setup.gravity
+                        && run.holds(i, rep.force_on[i])
             })
         {
-            for (i, v) in st.vr.iter_mut().enumerate().filter(|(_, v)| !v.at_rest) {
-                // The wrecks are compared with photos after they were parted: the permanent shape.
+            for (i, v) in st.vr.iter_mut().enumerate() {
+                // The wrecks are compared with photos after they were parted: the permanent shape,
+                // also of a vehicle the ground held at rest while the other pushed it.
+                if v.at_rest && !v.loaded {
+                    continue;
+                }
                 run.relax(i, v, &mut ws[i]);
                 adopt_relaxed(&models[i], v);
-                stop(v, &models[i], &mut st.external_impulse, &mut st.external_ang_impulse, &mut st.tyre_work);
-                logs[i].rest_t = Some(t);
+                if !v.at_rest {
+                    stop(v, &models[i], &mut st.external_impulse, &mut st.external_ang_impulse, &mut st.tyre_work);
+                    logs[i].rest_t = Some(t);
+                }
             }
             rest_in_contact = true;
         }
@@ -1385,7 +1422,9 @@ fn run(
                 vh.heading_deg.push(v.heading.to_degrees());
                 vh.speed_kmh.push(v.vel.norm() * KMH);
                 vh.yaw_rate_degs.push(v.omega.to_degrees());
-                vh.accel_g.push((rep.force_on[i] + rep.tyre_force[i]).norm() / models[i].mass_kg / setup.gravity);
+                // A vehicle the ground holds does not accelerate: its tyres take the contact's push.
+                let accel_force = if rep.held[i] { V2::zeros() } else { rep.force_on[i] + rep.tyre_force[i] };
+                vh.accel_g.push(accel_force.norm() / models[i].mass_kg / setup.gravity);
                 let (c, sn) = (v.heading.cos(), v.heading.sin());
                 let accel = rotate((v.vel - rep.vel_start[i]) / h, c, -sn);
                 let alpha = (v.omega - rep.omega_start[i]) / h;
