@@ -475,6 +475,14 @@ struct StepReport {
     rod_stretch: f64,
 }
 
+impl StepReport {
+    /// The force that accelerates vehicle `i` over the step (contact and tyres): none for a
+    /// vehicle the ground holds, whose tyres take the contact's push.
+    fn accel_force(&self, i: usize) -> V2 {
+        if self.held[i] { V2::zeros() } else { self.force_on[i] + self.tyre_force[i] }
+    }
+}
+
 struct Run<'a> {
     models: &'a [VehicleModel],
     obstacles: &'a [ObstacleModel],
@@ -579,10 +587,15 @@ impl Run<'_> {
         // 1. Half kick with the contact forces of the end of the last step, then move (velocity Verlet).
         for (i, v) in st.vr.iter_mut().enumerate() {
             if v.at_rest {
-                // Held by its tyres (see the rest rule at the end of the step): the ground takes
-                // the contact's impulse.
-                st.external_impulse -= v.force * (0.5 * dt);
-                st.external_ang_impulse -= (cross(v.pos, v.force) + v.moment) * 0.5 * dt;
+                // Held by its tyres (see the rest rule at the end of the step).
+                ground_takes(
+                    v.pos,
+                    v.force,
+                    v.moment,
+                    0.5 * dt,
+                    &mut st.external_impulse,
+                    &mut st.external_ang_impulse,
+                );
                 continue;
             }
             v.vel += v.force * (0.5 * dt / models[i].mass_kg);
@@ -906,8 +919,8 @@ impl Run<'_> {
             for (i, v) in st.vr.iter_mut().enumerate() {
                 rep.held[i] = v.at_rest && rep.in_contact[i] && self.holds(i, rep.force_on[i]);
                 if rep.held[i] {
-                    st.external_impulse -= rep.force_on[i] * (0.5 * dt);
-                    st.external_ang_impulse -= (cross(v.pos, rep.force_on[i]) + rep.moment_on[i]) * 0.5 * dt;
+                    let (f, m) = (rep.force_on[i], rep.moment_on[i]);
+                    ground_takes(v.pos, f, m, 0.5 * dt, &mut st.external_impulse, &mut st.external_ang_impulse);
                     continue;
                 }
                 v.vel += rep.force_on[i] * (0.5 * dt / models[i].mass_kg);
@@ -1002,6 +1015,14 @@ fn adopt_relaxed(m: &VehicleModel, v: &mut VehicleRun) {
 
 /// Static friction takes the last of a vehicle's motion: it stops, and its momentum and kinetic
 /// energy are booked as tyre impulse and work.
+/// Books the impulse of a contact force `force` and moment `moment` (about the body's centre at
+/// `pos`) over `h` on a vehicle the ground holds at rest as external: the tyres take it, so the
+/// balances still close.
+fn ground_takes(pos: V2, force: V2, moment: f64, h: f64, impulse: &mut V2, ang_impulse: &mut f64) {
+    *impulse -= force * h;
+    *ang_impulse -= (cross(pos, force) + moment) * h;
+}
+
 fn stop(v: &mut VehicleRun, model: &VehicleModel, impulse: &mut V2, ang_impulse: &mut f64, tyre_work: &mut f64) {
     let (m, j) = (model.mass_kg, model.inertia_kgm2);
     *impulse -= v.vel * m;
@@ -1268,8 +1289,7 @@ fn run(
         // Episodes per vehicle: opened with the state before the step's force (vs at contact).
         for (i, v) in st.vr.iter().enumerate() {
             let log = &mut logs[i];
-            let accel =
-                if rep.held[i] { 0.0 } else { (rep.force_on[i] + rep.tyre_force[i]).norm() / models[i].mass_kg };
+            let accel = rep.accel_force(i).norm() / models[i].mass_kg;
             if v.at_rest {
                 log.rest_t.get_or_insert(t);
             } else {
@@ -1422,9 +1442,7 @@ fn run(
                 vh.heading_deg.push(v.heading.to_degrees());
                 vh.speed_kmh.push(v.vel.norm() * KMH);
                 vh.yaw_rate_degs.push(v.omega.to_degrees());
-                // A vehicle the ground holds does not accelerate: its tyres take the contact's push.
-                let accel_force = if rep.held[i] { V2::zeros() } else { rep.force_on[i] + rep.tyre_force[i] };
-                vh.accel_g.push(accel_force.norm() / models[i].mass_kg / setup.gravity);
+                vh.accel_g.push(rep.accel_force(i).norm() / models[i].mass_kg / setup.gravity);
                 let (c, sn) = (v.heading.cos(), v.heading.sin());
                 let accel = rotate((v.vel - rep.vel_start[i]) / h, c, -sn);
                 let alpha = (v.omega - rep.omega_start[i]) / h;
