@@ -1013,8 +1013,6 @@ fn adopt_relaxed(m: &VehicleModel, v: &mut VehicleRun) {
     v.loaded = false;
 }
 
-/// Static friction takes the last of a vehicle's motion: it stops, and its momentum and kinetic
-/// energy are booked as tyre impulse and work.
 /// Books the impulse of a contact force `force` and moment `moment` (about the body's centre at
 /// `pos`) over `h` on a vehicle the ground holds at rest as external: the tyres take it, so the
 /// balances still close.
@@ -1023,6 +1021,8 @@ fn ground_takes(pos: V2, force: V2, moment: f64, h: f64, impulse: &mut V2, ang_i
     *ang_impulse -= (cross(pos, force) + moment) * h;
 }
 
+/// Static friction takes the last of a vehicle's motion: it stops, and its momentum and kinetic
+/// energy are booked as tyre impulse and work.
 fn stop(v: &mut VehicleRun, model: &VehicleModel, impulse: &mut V2, ang_impulse: &mut f64, tyre_work: &mut f64) {
     let (m, j) = (model.mass_kg, model.inertia_kgm2);
     *impulse -= v.vel * m;
