@@ -212,3 +212,33 @@ fn a_car_at_rest_stays_put_while_another_pushes_it_with_less_than_its_grip() {
     assert!(b.angular_momentum_residual_rel < 1e-3, "{b:?}");
     assert!(b.energy_residual_rel.abs() < 0.05, "{b:?}");
 }
+
+/// A sample of the Monte Carlo example (A 47.4 km/h and 1353 kg, B 43.2 km/h at 148.3 deg, road
+/// friction 0.86) in which A stops while B still pushes at its front corner. The push's force is
+/// within A's grip (`road_friction · m · g`), but its moment about A's CG is more than A's four
+/// friction circles can hold together with that force (`tyres::grip_utilisation`): A is pushed
+/// off again, turning, instead of being held. Counted over 2,000 samples of the example, 135
+/// held a car at some step against such a push before the moment was checked.
+#[test]
+fn a_car_at_rest_is_pushed_off_when_the_push_has_more_moment_than_its_tyres_hold() {
+    let mu = 0.8605926492016615;
+    let r = monte_carlo_sample([47.36995694167237, 43.20310737866503, 148.27862653748477, mu, 1352.7472540915032]);
+    let h = r.history.as_ref().expect("history");
+    let (ha, hb) = (&h.vehicles[0], &h.vehicles[1]);
+    let first = ha.speed_kmh.iter().position(|&v| v == 0.0).expect("A stops");
+    assert!(hb.speed_kmh[first] > 2.0, "B still slides along A when A stops: {} km/h", hb.speed_kmh[first]);
+    let woken = (first..h.t_s.len()).find(|&k| ha.speed_kmh[k] > 0.0).expect("A is pushed off again");
+    let contact = r.impacts.iter().find(|c| c.start_s <= h.t_s[woken] && h.t_s[woken] <= c.end_s);
+    assert!(contact.is_some(), "by the contact, at {} s", h.t_s[woken]);
+    // At rest at the step's start, A's tyres gave no force in the step it was woken: its
+    // acceleration is the contact's push, below what its grip holds by force alone.
+    let push_g = ha.accel_g[woken];
+    println!("A stops at {:.4} s, is pushed off at {:.4} s by {push_g:.3} g", h.t_s[first], h.t_s[woken]);
+    assert!(push_g > 0.0 && push_g < mu, "push {push_g} g against a grip of {mu} g");
+    let turned = ha.heading_deg.last().expect("steps") - ha.heading_deg[first];
+    assert!(turned.abs() > 0.05, "the push turns A: {turned} deg");
+    let b = &r.balances;
+    assert!(b.momentum_residual_rel < 1e-9, "{b:?}");
+    assert!(b.angular_momentum_residual_rel < 1e-3, "{b:?}");
+    assert!(b.energy_residual_rel.abs() < 0.05, "{b:?}");
+}

@@ -38,7 +38,10 @@
 //! came to rest 2.5 s later and 12 mm further, both cars under 1 mm/s for its last second.
 //! By the same grip a vehicle at rest stays at rest while another pushes it with less than its
 //! tyres hold (the ground takes the contact's impulse, booked as external like the tyres'), and
-//! moves off when the push exceeds it. Before, any touch woke it, and its regularised tyre forces,
+//! moves off when the push exceeds it. What they hold is the push's force and its moment about
+//! the CG together, each wheel within its friction circle ([`tyres::holds_push`]): checked
+//! against `road_friction · m · g` alone, 135 of 2,000 Monte Carlo samples of the example held a
+//! car at some step against a push at its corner that its tyres could not hold. Before, any touch woke it, and its regularised tyre forces,
 //! which fade with the speed, let the other car push it along until it stopped again, from one
 //! step to the next: in 29 % of 2,000 Monte Carlo samples of the example a car was woken so, in
 //! 3 % ten times or more, and where it happened the rest positions hung on which steps it did.
@@ -537,11 +540,13 @@ impl Run<'_> {
         }
     }
 
-    /// Whether vehicle `i`'s tyres hold a contact force `f` (within `road_friction · m · g`): a
+    /// Whether vehicle `i`'s tyres hold a contact force `f` and moment `m` (about its CG) by
+    /// static friction, each wheel within its friction circle ([`tyres::holds_push`]): a
     /// vehicle at rest that another pushes less hard stays put, with the ground taking the push,
-    /// and vehicles pressed together come to rest together under such forces.
-    fn holds(&self, i: usize, f: V2) -> bool {
-        self.setup.road_mu > 0.0 && f.norm() <= self.setup.road_mu * self.models[i].mass_kg * self.setup.gravity
+    /// and vehicles pressed together come to rest together under such pushes.
+    fn holds(&self, i: usize, v: &VehicleRun, f: V2, m: f64) -> bool {
+        let local = rotate(f, v.heading.cos(), -v.heading.sin());
+        self.setup.road_mu > 0.0 && tyres::holds_push(&self.wheels[i], self.setup.road_mu, local, m)
     }
 
     /// Whether any pair of bodies' reaches ([`Run::reach`], grown by `travel`) overlap.
@@ -917,7 +922,7 @@ impl Run<'_> {
             // Second half kick with the new forces, then the closing speeds after it. A vehicle at
             // rest stays at rest while the contact pushes it with less than its tyres hold.
             for (i, v) in st.vr.iter_mut().enumerate() {
-                rep.held[i] = v.at_rest && rep.in_contact[i] && self.holds(i, rep.force_on[i]);
+                rep.held[i] = v.at_rest && rep.in_contact[i] && self.holds(i, v, rep.force_on[i], rep.moment_on[i]);
                 if rep.held[i] {
                     let (f, m) = (rep.force_on[i], rep.moment_on[i]);
                     ground_takes(v.pos, f, m, 0.5 * dt, &mut st.external_impulse, &mut st.external_ang_impulse);
@@ -1410,7 +1415,7 @@ fn run(
                     || rep.in_contact[i]
                         && v.vel.norm() < REST_SPEED_MPS
                         && v.omega.abs().to_degrees() < REST_YAW_DEGS
-                        && run.holds(i, rep.force_on[i])
+                        && run.holds(i, v, rep.force_on[i], rep.moment_on[i])
             })
         {
             for (i, v) in st.vr.iter_mut().enumerate() {

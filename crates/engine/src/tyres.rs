@@ -137,6 +137,95 @@ pub fn load(wheels: &[Wheel], mu: f64, pos: V2, heading: f64, vel: V2, omega: f6
     out
 }
 
+/// Whether the wheels hold a contact force `force` (vehicle axes) and moment `moment` (about the
+/// CG) by static friction: [`grip_utilisation`] at most 1. Most pushes are decided by two bounds
+/// on the utilisation without the cone program, which costs about a million instructions:
+/// - above: each wheel takes the share `c_i / C` of the force (no moment, as the static loads
+///   balance about the CG: `sum c_i r_i = 0`) and the moment on forces `c_i perp(r_i)` scaled
+///   to it (no net force, for the same reason), which uses at most
+///   `|F| / C + |M| max|r_i| / sum c_i |r_i|²` of any circle (`c_i = mu N_i`, `C = sum c_i`);
+/// - below: for the vehicle turning about a point `p`, its tyres can take out at most
+///   `sum c_i |r_i - p|` of the push's power `|M - p × F|` (maximum dissipation), and sliding
+///   at most `C |F|`: the ratios at the CG and at each wheel bound the utilisation from below.
+pub fn holds_push(wheels: &[Wheel], mu: f64, force: V2, moment: f64) -> bool {
+    let grip: f64 = wheels.iter().map(|w| mu * w.normal_load_n).sum();
+    let polar: f64 = wheels.iter().map(|w| mu * w.normal_load_n * w.position.norm_squared()).sum();
+    let r_max = wheels.iter().map(|w| w.position.norm()).fold(0.0, f64::max);
+    if !(grip > 0.0 && polar > 0.0) {
+        return false;
+    }
+    if force.norm() / grip + moment.abs() * r_max / polar <= 1.0 {
+        return true;
+    }
+    let turning = |p: V2| -> f64 {
+        let friction: f64 = wheels.iter().map(|w| mu * w.normal_load_n * (w.position - p).norm()).sum();
+        (moment - crate::geometry::cross(p, force)).abs() / friction
+    };
+    if force.norm() > grip
+        || std::iter::once(V2::zeros()).chain(wheels.iter().map(|w| w.position)).any(|p| turning(p) > 1.0)
+    {
+        return false;
+    }
+    grip_utilisation(wheels, mu, force, moment).is_some_and(|t| t <= 1.0)
+}
+
+/// The least fraction of its friction circle (`mu · N`) that each wheel must use so that the
+/// wheels together balance a contact force `force` (in the vehicle's axes) and moment `moment`
+/// (about the CG) by static friction: a vehicle at rest holds the push if this is at most 1.
+///
+/// A check of the force against `mu · m · g` alone is not enough: a push at a corner has a moment
+/// about the CG that the tyres can hold only with less force, and the tyres cannot turn all of
+/// their grip into a moment with no net force either (their levers differ front and rear). The
+/// exact condition is a second-order cone program (wheel forces `f_i` with `|f_i| ≤ t mu N_i`,
+/// their sum `-force` and their moment `-moment`, least `t`), solved with Clarabel; forces and
+/// levers are scaled to the vehicle's grip and mean lever so that the numbers are of order one.
+/// `None` if the solver does not finish (the caller then does not hold the vehicle), and
+/// `Some(f64::INFINITY)` if the push exceeds what any use of the grip can hold (the sum of the
+/// circles, or their moment about the CG), which needs no solve.
+pub fn grip_utilisation(wheels: &[Wheel], mu: f64, force: V2, moment: f64) -> Option<f64> {
+    use clarabel::algebra::CscMatrix;
+    use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+    let grip: f64 = wheels.iter().map(|w| mu * w.normal_load_n).sum();
+    let moment_grip: f64 = wheels.iter().map(|w| mu * w.normal_load_n * w.position.norm()).sum();
+    if !(grip > 0.0 && moment_grip > 0.0) {
+        return None;
+    }
+    if force.norm() > grip || moment.abs() > moment_grip {
+        return Some(f64::INFINITY);
+    }
+    let lever = moment_grip / grip;
+    let nw = wheels.len();
+    // Unknowns: each wheel's force over the grip (x, y), then t. Rows: the three balances (zero
+    // cone), then for each wheel (t mu N_i / grip, f_x, f_y) in a second-order cone.
+    let n = 2 * nw + 1;
+    let (mut colptr, mut rowval, mut nzval) = (vec![0], Vec::new(), Vec::new());
+    for (i, w) in wheels.iter().enumerate() {
+        let r = w.position / lever;
+        for (row, moment_arm, cone_row) in [(0, -r.y, 3 * i + 4), (1, r.x, 3 * i + 5)] {
+            rowval.extend([row, 2, cone_row]);
+            nzval.extend([1.0, moment_arm, -1.0]);
+            colptr.push(rowval.len());
+        }
+    }
+    for (i, w) in wheels.iter().enumerate() {
+        rowval.push(3 * i + 3);
+        nzval.push(-mu * w.normal_load_n / grip);
+    }
+    colptr.push(rowval.len());
+    let a = CscMatrix::new(3 + 3 * nw, n, colptr, rowval, nzval);
+    let mut b = vec![0.0; 3 + 3 * nw];
+    b[..3].copy_from_slice(&[-force.x / grip, -force.y / grip, -moment / (grip * lever)]);
+    let mut q = vec![0.0; n];
+    q[n - 1] = 1.0;
+    let mut cones = vec![SupportedConeT::ZeroConeT(3)];
+    cones.extend((0..nw).map(|_| SupportedConeT::SecondOrderConeT(3)));
+    let settings = DefaultSettingsBuilder::default().verbose(false).build().ok()?;
+    let mut solver = DefaultSolver::new(&CscMatrix::zeros((n, n)), &q, &a, &b, &cones, settings).ok()?;
+    solver.solve();
+    matches!(solver.solution.status, SolverStatus::Solved | SolverStatus::AlmostSolved)
+        .then(|| solver.solution.x[n - 1])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -177,5 +266,114 @@ mod tests {
         let l = load(&w, 0.8, V2::zeros(), 0.0, V2::new(0.5, 10.0), 0.0, false);
         assert!(l.force.norm() <= 0.8 * 1500.0 * 9.81 + 1e-6);
         assert!(l.force.norm() > 0.7 * 1500.0 * 9.81);
+    }
+
+    /// A push through the CG uses every wheel's circle to the same fraction, `|F| / (mu m g)`; a
+    /// pure moment on wheels at the corners of a square with equal loads (whose levers cancel in
+    /// the sum of forces) uses `|M| / (mu N sum |r_i|)`.
+    #[test]
+    fn grip_utilisation_of_a_central_push_and_of_a_pure_moment() {
+        let w = four(1500.0);
+        let grip = 0.8 * 1500.0 * 9.81;
+        for (f, share) in [(V2::new(0.5 * grip, 0.0), 0.5), (V2::new(-0.6, 0.8) * (0.9 * grip), 0.9)] {
+            let t = grip_utilisation(&w, 0.8, f, 0.0).expect("solved");
+            assert!((t - share).abs() < 1e-6, "{t} vs {share}");
+        }
+        let square = wheels(1500.0, 9.81, 1.0, 2.0, 2.0, 2.0, &[]);
+        let m_grip = grip * 2f64.sqrt();
+        let t = grip_utilisation(&square, 0.8, V2::zeros(), 0.7 * m_grip).expect("solved");
+        assert!((t - 0.7).abs() < 1e-6, "{t}");
+        // Beyond the sum of the circles, or their moment: no solve.
+        assert_eq!(grip_utilisation(&w, 0.8, V2::new(1.01 * grip, 0.0), 0.0), Some(f64::INFINITY));
+        assert_eq!(grip_utilisation(&square, 0.8, V2::zeros(), -1.01 * m_grip), Some(f64::INFINITY));
+    }
+
+    /// For any motion the vehicle could start (a turn about a point `p`, or a slide), the tyres'
+    /// friction can take out at most `sum mu N_i |v_i|` of the push's power (the maximum
+    /// dissipation principle). So the utilisation is at least the push's moment about `p` over
+    /// the wheels' `sum mu N_i |r_i - p|`, for every `p`, and the solved one is the largest of
+    /// these (convex duality): checked against a fine search over `p` for pushes at a corner.
+    #[test]
+    fn grip_utilisation_is_the_worst_turning_point_of_the_push() {
+        let w = four(1500.0);
+        let mu = 0.8;
+        let grip = mu * 1500.0 * 9.81;
+        // A side push at the front corner, and an oblique one behind the rear axle.
+        for (f, at) in
+            [(V2::new(0.0, -0.3 * grip), V2::new(2.2, 0.8)), (V2::new(0.25, 0.2) * grip, V2::new(-2.0, -0.8))]
+        {
+            let m = crate::geometry::cross(at, f);
+            let t = grip_utilisation(&w, mu, f, m).expect("solved");
+            let mut best = f.norm() / grip;
+            let friction_moment =
+                |p: V2| -> f64 { w.iter().map(|w| mu * w.normal_load_n * (w.position - p).norm()).sum() };
+            let mut search = |centre: V2, half: f64| {
+                let mut arg = centre;
+                for i in -100..=100 {
+                    for j in -100..=100 {
+                        let p = centre + V2::new(i as f64, j as f64) * (half / 100.0);
+                        let r = (m - crate::geometry::cross(p, f)).abs() / friction_moment(p);
+                        if r > best {
+                            best = r;
+                            arg = p;
+                        }
+                    }
+                }
+                arg
+            };
+            let coarse = search(V2::zeros(), 10.0);
+            let fine = search(coarse, 0.1);
+            search(fine, 0.002);
+            assert!(t >= best - 1e-6, "below a turning point's bound: {t} < {best}");
+            assert!(t <= best * (1.0 + 1e-4), "{t} vs the best turning point {best}");
+            println!("{t} against {} for the force alone", f.norm() / grip);
+            assert!(t > f.norm() / grip * 1.1, "the moment matters: {t}");
+        }
+    }
+
+    /// The two bounds [`holds_push`] decides most pushes by hold the solved utilisation between
+    /// them, for pushes of every direction, size and lever over a car's outline.
+    #[test]
+    fn the_bounds_of_the_utilisation_hold_it_between_them() {
+        let w = four(1400.0);
+        let mu = 0.75;
+        let grip = mu * 1400.0 * 9.81;
+        let polar: f64 = w.iter().map(|w| mu * w.normal_load_n * w.position.norm_squared()).sum();
+        let r_max = w.iter().map(|w| w.position.norm()).fold(0.0, f64::max);
+        let (mut decided, mut solved) = (0, 0);
+        for k in 0..400 {
+            // A deterministic spread of pushes: angle, size up to 1.2 times the grip, a point on
+            // a 4.6 m by 1.8 m outline.
+            let x = k as f64;
+            let dir = V2::new((x * 2.399).cos(), (x * 2.399).sin());
+            let f = dir * grip * (1.2 * (x * 0.618).fract());
+            let at = V2::new(2.3 * (x * 1.3).sin(), 0.9 * (x * 0.7).cos().signum());
+            let m = crate::geometry::cross(at, f);
+            let t = grip_utilisation(&w, mu, f, m).expect("solved");
+            let above = f.norm() / grip + m.abs() * r_max / polar;
+            if t.is_infinite() {
+                // Beyond the sum of the circles or their moment, unsolved.
+                assert!(!holds_push(&w, mu, f, m) && above > 1.0, "push {k}");
+                decided += 1;
+                continue;
+            }
+            assert!(t <= above + 1e-7, "push {k}: {t} above the upper bound {above}");
+            let below = std::iter::once(V2::zeros())
+                .chain(w.iter().map(|w| w.position))
+                .map(|p| {
+                    let d: f64 = w.iter().map(|w| mu * w.normal_load_n * (w.position - p).norm()).sum();
+                    (m - crate::geometry::cross(p, f)).abs() / d
+                })
+                .fold(f.norm() / grip, f64::max);
+            assert!(t >= below - 1e-7, "push {k}: {t} below the lower bound {below}");
+            assert_eq!(holds_push(&w, mu, f, m), t <= 1.0, "push {k}: utilisation {t}");
+            if above <= 1.0 || below > 1.0 {
+                decided += 1;
+            } else {
+                solved += 1;
+            }
+        }
+        println!("{decided} decided by the bounds, {solved} solved");
+        assert!(solved > 0 && decided > solved);
     }
 }
