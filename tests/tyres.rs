@@ -159,8 +159,8 @@ const REST_KMH: f64 = REST_SPEED_MPS * KMH;
 /// Every touch used to wake A: its regularised tyre forces fade with the speed, so B pushed it
 /// along until it stopped again, 0 to 0.2 km/h from step to step, and A rested at 3.08 s and B,
 /// freed, rolled on to 10.7 s, 4 m further. A vehicle at rest now stays put while the contact
-/// pushes it with less than its tyres hold (`road_friction · m · g`, the grip the rule for
-/// coming to rest in contact uses): the ground takes the push, and B comes to rest against A.
+/// pushes it with less than its tyres hold (`tyres::holds_push`, the grip the rule for coming to
+/// rest in contact uses): the ground takes the push, and B comes to rest against A.
 #[test]
 fn a_car_at_rest_stays_put_while_another_pushes_it_with_less_than_its_grip() {
     let r = monte_carlo_sample([

@@ -30,21 +30,21 @@
 //! **Rest.** With tyres the run goes on until every vehicle is at rest: below [`REST_SPEED_MPS`]
 //! and [`REST_YAW_DEGS`] out of contact, static friction takes the last of the motion. Vehicles
 //! that end pressed together (or against an obstacle) come to rest together once every one in
-//! contact is below those speeds and its contact force is within its tyres' grip
-//! (`road_friction · m · g`); their final contours are the permanent shapes, as after the wrecks
+//! contact is below those speeds and its tyres hold its contact force and moment
+//! ([`tyres::holds_push`]); their final contours are the permanent shapes, as after the wrecks
 //! are parted, and the elastic energy still in the contact (under a force within the grip: 0.5 J
 //! in the sample below) is left in the energy residual. Without this the pair crawled on under the
 //! regularised tyre forces for seconds of contact steps: one Monte Carlo sample of the example
 //! came to rest 2.5 s later and 12 mm further, both cars under 1 mm/s for its last second.
 //! By the same grip a vehicle at rest stays at rest while another pushes it with less than its
 //! tyres hold (the ground takes the contact's impulse, booked as external like the tyres'), and
-//! moves off when the push exceeds it. What they hold is the push's force and its moment about
-//! the CG together, each wheel within its friction circle ([`tyres::holds_push`]): checked
-//! against `road_friction · m · g` alone, 135 of 2,000 Monte Carlo samples of the example held a
-//! car at some step against a push at its corner that its tyres could not hold. Before, any touch woke it, and its regularised tyre forces,
+//! moves off when the push exceeds it. Before, any touch woke it, and its regularised tyre forces,
 //! which fade with the speed, let the other car push it along until it stopped again, from one
 //! step to the next: in 29 % of 2,000 Monte Carlo samples of the example a car was woken so, in
 //! 3 % ten times or more, and where it happened the rest positions hung on which steps it did.
+//! What the tyres hold is the push's force and its moment about the CG together, each wheel
+//! within its friction circle: checked against `road_friction · m · g` alone, 135 of those
+//! 2,000 samples held a car at some step against a push at its corner beyond its grip.
 
 use crate::contact::{self, BodyView, Contact};
 use crate::contour::{Face, Zone};

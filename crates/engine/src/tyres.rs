@@ -179,7 +179,8 @@ pub fn holds_push(wheels: &[Wheel], mu: f64, force: V2, moment: f64) -> bool {
 /// exact condition is a second-order cone program (wheel forces `f_i` with `|f_i| ≤ t mu N_i`,
 /// their sum `-force` and their moment `-moment`, least `t`), solved with Clarabel; forces and
 /// levers are scaled to the vehicle's grip and mean lever so that the numbers are of order one.
-/// `None` if the solver does not finish (the caller then does not hold the vehicle), and
+/// `None` without grip or if the solver does not finish (the caller then does not hold the
+/// vehicle), and
 /// `Some(f64::INFINITY)` if the push exceeds what any use of the grip can hold (the sum of the
 /// circles, or their moment about the CG), which needs no solve.
 pub fn grip_utilisation(wheels: &[Wheel], mu: f64, force: V2, moment: f64) -> Option<f64> {
@@ -194,6 +195,8 @@ pub fn grip_utilisation(wheels: &[Wheel], mu: f64, force: V2, moment: f64) -> Op
         return Some(f64::INFINITY);
     }
     let lever = moment_grip / grip;
+    // A wheel without load (a CG on an axle) has no grip, and its cone no interior.
+    let wheels: Vec<&Wheel> = wheels.iter().filter(|w| w.normal_load_n > 0.0).collect();
     let nw = wheels.len();
     // Unknowns: each wheel's force over the grip (x, y), then t. Rows: the three balances (zero
     // cone), then for each wheel (t mu N_i / grip, f_x, f_y) in a second-order cone.
@@ -283,6 +286,10 @@ mod tests {
         let m_grip = grip * 2f64.sqrt();
         let t = grip_utilisation(&square, 0.8, V2::zeros(), 0.7 * m_grip).expect("solved");
         assert!((t - 0.7).abs() < 1e-6, "{t}");
+        // The CG on the front axle: the rear wheels carry nothing, the front ones everything.
+        let front = wheels(1500.0, 9.81, 0.0, 2.7, 1.5, 1.5, &[]);
+        let t = grip_utilisation(&front, 0.8, V2::new(0.0, 0.5 * grip), 0.0).expect("solved");
+        assert!((t - 0.5).abs() < 1e-6, "{t}");
         // Beyond the sum of the circles, or their moment: no solve.
         assert_eq!(grip_utilisation(&w, 0.8, V2::new(1.01 * grip, 0.0), 0.0), Some(f64::INFINITY));
         assert_eq!(grip_utilisation(&square, 0.8, V2::zeros(), -1.01 * m_grip), Some(f64::INFINITY));
