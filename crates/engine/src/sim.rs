@@ -545,8 +545,7 @@ impl Run<'_> {
     /// vehicle at rest that another pushes less hard stays put, with the ground taking the push,
     /// and vehicles pressed together come to rest together under such pushes.
     fn holds(&self, i: usize, v: &VehicleRun, f: V2, m: f64) -> bool {
-        let local = rotate(f, v.heading.cos(), -v.heading.sin());
-        self.setup.road_mu > 0.0 && tyres::holds_push(&self.wheels[i], self.setup.road_mu, local, m)
+        self.setup.road_mu > 0.0 && tyres::holds_push(&self.wheels[i], self.setup.road_mu, v.heading, f, m)
     }
 
     /// Whether any pair of bodies' reaches ([`Run::reach`], grown by `travel`) overlap.

@@ -137,8 +137,9 @@ pub fn load(wheels: &[Wheel], mu: f64, pos: V2, heading: f64, vel: V2, omega: f6
     out
 }
 
-/// Whether the wheels hold a contact force `force` (vehicle axes) and moment `moment` (about the
-/// CG) by static friction: [`grip_utilisation`] at most 1. Most pushes are decided by two bounds
+/// Whether the wheels of a vehicle at `heading` hold a contact force `force` (world axes) and
+/// moment `moment` (about the CG) by static friction: [`grip_utilisation`] of the force in the
+/// vehicle's axes at most 1. Most pushes are decided by two bounds
 /// on the utilisation without the cone program, which costs about a million instructions:
 /// - above: each wheel takes the share `c_i / C` of the force (no moment, as the static loads
 ///   balance about the CG: `sum c_i r_i = 0`) and the moment on forces `c_i perp(r_i)` scaled
@@ -147,7 +148,8 @@ pub fn load(wheels: &[Wheel], mu: f64, pos: V2, heading: f64, vel: V2, omega: f6
 /// - below: for the vehicle turning about a point `p`, its tyres can take out at most
 ///   `sum c_i |r_i - p|` of the push's power `|M - p × F|` (maximum dissipation), and sliding
 ///   at most `C |F|`: the ratios at the CG and at each wheel bound the utilisation from below.
-pub fn holds_push(wheels: &[Wheel], mu: f64, force: V2, moment: f64) -> bool {
+pub fn holds_push(wheels: &[Wheel], mu: f64, heading: f64, force: V2, moment: f64) -> bool {
+    let force = rotate(force, heading.cos(), -heading.sin());
     let grip: f64 = wheels.iter().map(|w| mu * w.normal_load_n).sum();
     let polar: f64 = wheels.iter().map(|w| mu * w.normal_load_n * w.position.norm_squared()).sum();
     let r_max = wheels.iter().map(|w| w.position.norm()).fold(0.0, f64::max);
@@ -338,6 +340,55 @@ mod tests {
         }
     }
 
+    /// [`holds_push`] takes the push in world axes and judges it in the vehicle's. The wheels of
+    /// a car are not round its CG the same way along it and across it, nor ahead of it and behind
+    /// (wheelbase 2.7 m, track 1.5 m, CG 1.2 m behind the front axle): a side push at the front
+    /// bumper (2.2 m ahead of the CG), the same force the other way with the same moment (a push
+    /// at the rear bumper), and the same force along the car each use a different fraction of
+    /// the grip. Scaled between them, some are held and some not, and a car turned by ±90 deg or
+    /// 180 deg must judge the world pushes that are these in its axes alike.
+    #[test]
+    fn a_push_is_judged_in_the_vehicle_axes() {
+        let (w, mu) = (four(1500.0), 0.8);
+        let grip = mu * 1500.0 * 9.81;
+        let side = V2::new(0.0, -0.3 * grip);
+        let moment = crate::geometry::cross(V2::new(2.2, 0.0), side);
+        let utilisation = |local: V2| grip_utilisation(&w, mu, local, moment).expect("solved");
+        let along = V2::new(0.3 * grip, 0.0);
+        let t = [utilisation(side), utilisation(-side), utilisation(along)];
+        println!("{t:?}");
+        let (lo, hi) = (t.iter().copied().fold(f64::MAX, f64::min), t.iter().copied().fold(0.0, f64::max));
+        assert!(hi / lo > 1.1, "{t:?}");
+        // The scale puts the middle of the three on the side of the least.
+        let mut sorted = t;
+        sorted.sort_by(f64::total_cmp);
+        let s = 2.0 / (sorted[1] + sorted[2]);
+        let held = |local: V2| s * utilisation(local) <= 1.0;
+        assert!(t.iter().any(|&x| s * x <= 0.98) && t.iter().any(|&x| s * x >= 1.02), "{t:?} at {s}");
+        let (x, y) = (V2::new(0.3 * grip, 0.0), V2::new(0.0, 0.3 * grip));
+        // Facing world y (90 deg), world x is the car's right (vehicle -y) and world y its front;
+        // facing world -y, world x is its left; facing world -x, world -x is its front.
+        let quarter = std::f64::consts::FRAC_PI_2;
+        for (heading, world, local) in [
+            (0.0, side, side),
+            (0.0, -side, -side),
+            (0.0, along, along),
+            (quarter, x, side),
+            (quarter, -x, -side),
+            (quarter, y, along),
+            (-quarter, x, -side),
+            (-quarter, -x, side),
+            (std::f64::consts::PI, -x, along),
+            (std::f64::consts::PI, y, side),
+        ] {
+            assert_eq!(
+                holds_push(&w, mu, heading, world * s, moment * s),
+                held(local),
+                "heading {heading}, push {world:?}"
+            );
+        }
+    }
+
     /// The two bounds [`holds_push`] decides most pushes by hold the solved utilisation between
     /// them, for pushes of every direction, size and lever over a car's outline.
     #[test]
@@ -360,7 +411,7 @@ mod tests {
             let above = f.norm() / grip + m.abs() * r_max / polar;
             if t.is_infinite() {
                 // Beyond the sum of the circles or their moment, unsolved.
-                assert!(!holds_push(&w, mu, f, m) && above > 1.0, "push {k}");
+                assert!(!holds_push(&w, mu, 0.0, f, m) && above > 1.0, "push {k}");
                 decided += 1;
                 continue;
             }
@@ -373,7 +424,7 @@ mod tests {
                 })
                 .fold(f.norm() / grip, f64::max);
             assert!(t >= below - 1e-7, "push {k}: {t} below the lower bound {below}");
-            assert_eq!(holds_push(&w, mu, f, m), t <= 1.0, "push {k}: utilisation {t}");
+            assert_eq!(holds_push(&w, mu, 0.0, f, m), t <= 1.0, "push {k}: utilisation {t}");
             if above <= 1.0 || below > 1.0 {
                 decided += 1;
             } else {
