@@ -154,21 +154,64 @@ fn cars_pressed_together_come_to_rest_in_contact_once_both_are_below_the_rest_sp
 
 const REST_KMH: f64 = REST_SPEED_MPS * KMH;
 
-/// A sample of the Monte Carlo example (A 42.8 km/h and 1380 kg, B 44.8 km/h at 151.8 deg, road
-/// friction 0.79) in which A comes to rest while B still slides along its side at a few km/h.
-/// Every touch used to wake A: its regularised tyre forces fade with the speed, so B pushed it
-/// along until it stopped again, 0 to 0.2 km/h from step to step, and A rested at 3.08 s and B,
-/// freed, rolled on to 10.7 s, 4 m further. A vehicle at rest now stays put while the contact
-/// pushes it with less than its tyres hold (`tyres::holds_push`, the grip the rule for coming to
-/// rest in contact uses): the ground takes the push, and B comes to rest against A.
+/// Two soft test boxes (4.3 m × 1.75 m, 1400 kg, linear Campbell law of 100 kN/m², road friction
+/// 0.8) at `dt_ms`: A at rest at the origin facing world y (90 deg), B driving into the middle
+/// of its left side along world x at 0.5 km/h from 1 cm away. The contact force stays below
+/// 2.2 kN (the closing speed times `sqrt(k m)`), within A's grip of 11 kN, and lasts about 0.2 s.
+fn slow_side_push(dt_ms: f64) -> recontour_engine::SimResult {
+    let body = |id: &str| box_body(id, 1400.0, 4.3, 1.75, 0.0, 1.0e5, 0.1, 0.5);
+    let a = placed("A", body("A"), 0.0, 0.0, 90.0, 0.0);
+    let b = placed("B", body("B"), -0.875 - 2.15 - 0.01, 0.0, 0.0, 0.5);
+    let mut s = scenario("slow side push", vec![a, b], dt_ms, 50, 0.5);
+    s.environment.road_friction = 0.8;
+    simulate(&s, &RunOptions { history: true }, &mut NoObserver).expect("runs")
+}
+
+/// At walking pace a rolling car's tyres are stiff dampers: a yaw rate `ω` slips its wheels
+/// sideways by `ω x`, and below the regularisation speed the side force grows with that slip over
+/// 0.1 m/s, a yaw damping of about `sum C N x² / 0.1 m/s`, 2.6e6 N m s here, which explicit kicks
+/// at 5 ms over-correct 5 times (`tyres::kick`). B, pushing A square and straight at 0.5 km/h,
+/// used to rock in yaw with an oscillation that grew 3.5 times per step from round-off to
+/// 0.62 deg/s, where the friction circles cut it off, and the energy balance left 5.6 %
+/// unaccounted for. With the kick implicit in that damping B stays straight, the balance
+/// closes to what it does at 1 ms, and B stops where it does at 1 ms to a tenth of a millimetre.
+#[test]
+fn a_car_pushing_another_at_walking_pace_does_not_rock_in_yaw() {
+    let (r, fine) = (slow_side_push(5.0), slow_side_push(1.0));
+    let h = r.history.as_ref().expect("history");
+    let hb = &h.vehicles[1];
+    let rocking = hb.yaw_rate_degs.iter().fold(0.0f64, |m, w| m.max(w.abs()));
+    let turned = hb.heading_deg.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+    println!("largest yaw rate {rocking:e} deg/s, heading {turned:e} deg; balances {:?}", r.balances);
+    assert!(!r.impacts.is_empty(), "B reaches A");
+    assert!(rocking < 1e-6 && turned < 1e-6, "B rocks: {rocking} deg/s, {turned} deg");
+    assert!(r.balances.energy_residual_rel.abs() < 0.01, "{:?}", r.balances);
+    let (rb, rb_fine) =
+        (r.vehicles[1].rest.as_ref().expect("B rests"), fine.vehicles[1].rest.as_ref().expect("B rests"));
+    println!("B rests at x {} m (5 ms) and {} m (1 ms)", rb.x_m, rb_fine.x_m);
+    assert!((rb.x_m - rb_fine.x_m).abs() < 2.5e-4, "{} vs {}", rb.x_m, rb_fine.x_m);
+    // A, held by its grip, does not move.
+    let ha = &h.vehicles[0];
+    assert!(ha.speed_kmh.iter().all(|&v| v == 0.0));
+}
+
+/// A sample of the Monte Carlo example (A 44.9 km/h and 1413 kg, B 42.8 km/h at 149.9 deg, road
+/// friction 0.75) in which A comes to rest at 2.15 s while B still slides along its side, until
+/// B comes to rest against it at 3.55 s. Every touch used to wake A: its regularised tyre forces
+/// fade with the speed, so B pushed it along until it stopped again, 0 to 0.2 km/h from step to
+/// step (in stop 35's sample of this test, A then rested at 3.08 s and B, freed, rolled on to
+/// 10.7 s, 4 m further; since the tyre kick is implicit, stop 36, that sample runs otherwise). A
+/// vehicle at rest now stays put while the contact pushes it with less than its tyres hold
+/// (`tyres::holds_push`, the grip the rule for coming to rest in contact uses): the ground takes
+/// the push, and B comes to rest against A.
 #[test]
 fn a_car_at_rest_stays_put_while_another_pushes_it_with_less_than_its_grip() {
     let r = monte_carlo_sample([
-        42.82506252041867,
-        44.77492708279255,
-        151.79115543257845,
-        0.7910539817305133,
-        1380.251441858279,
+        44.85035472731402,
+        42.783661480111704,
+        149.89471246434525,
+        0.7522371636133219,
+        1413.180149879587,
     ]);
     let h = r.history.as_ref().expect("history");
     let (ra, rb) = (r.vehicles[0].rest.as_ref().expect("A rests"), r.vehicles[1].rest.as_ref().expect("B rests"));
@@ -186,7 +229,7 @@ fn a_car_at_rest_stays_put_while_another_pushes_it_with_less_than_its_grip() {
             assert_eq!(ha.accel_g[k], 0.0, "A accelerates at {} s", h.t_s[k]);
         }
     }
-    // B slides on along A for most of a second and comes to rest against it: the contact lasts
+    // B slides on along A for more than half a second and comes to rest against it: the contact lasts
     // until B's rest, which ends the run.
     let touching = r.impacts.last().expect("impacts").end_s;
     assert!(touching > ra.t_s + 0.5, "B still slides along A after A stopped (contact until {touching} s)");
@@ -200,29 +243,31 @@ fn a_car_at_rest_stays_put_while_another_pushes_it_with_less_than_its_grip() {
     // loaded it elastically and no further, so at the end it is the permanent one again.
     let at_stop = h.frames.iter().rfind(|f| f.t_s <= ra.t_s).expect("a frame before A's stop");
     let last = h.frames.last().expect("frames");
-    // (Left loaded, it would end 0.1 mm off.)
+    // (Left loaded, it would end off by the elastic part of B's push.)
     assert_eq!(at_stop.contours_m[0], last.contours_m[0], "A's final shape is its permanent one");
     assert_eq!(last.contours_m[0], r.vehicles[0].contour_final_m);
     // The ground's reaction is booked as an external impulse: the balances still close (the
-    // angular one to what the impact's rotation leaves, 1.8e-4 with or without the rule; the
-    // ground takes kilonewtons for most of a second at a lever of metres, which unbooked would
-    // be of the order of the initial angular momentum).
+    // angular one to what the impact's rotation leaves; the ground takes kilonewtons for more
+    // than a second at a lever of metres, which unbooked would be of the order of the initial
+    // angular momentum).
     let b = &r.balances;
     assert!(b.momentum_residual_rel < 1e-9, "{b:?}");
     assert!(b.angular_momentum_residual_rel < 1e-3, "{b:?}");
     assert!(b.energy_residual_rel.abs() < 0.05, "{b:?}");
 }
 
-/// A sample of the Monte Carlo example (A 47.4 km/h and 1353 kg, B 43.2 km/h at 148.3 deg, road
-/// friction 0.86) in which A stops while B still pushes at its front corner. The push's force is
-/// within A's grip (`road_friction · m · g`), but its moment about A's CG is more than A's four
-/// friction circles can hold together with that force (`tyres::grip_utilisation`): A is pushed
-/// off again, turning, instead of being held. Counted over 2,000 samples of the example, 135
-/// held a car at some step against such a push before the moment was checked.
+/// A sample of the Monte Carlo example (A 45.9 km/h and 1390 kg, B 44.1 km/h at 150.4 deg, road
+/// friction 0.86) in which A stops at 1.26 s while B still pushes at its front corner at 3 km/h.
+/// The push's force is within A's grip (`road_friction · m · g`: 0.65 g), but its moment about
+/// A's CG is more than A's four friction circles can hold together with that force
+/// (`tyres::grip_utilisation`): A is pushed off again, turning, instead of being held. Counted
+/// over 2,000 samples of the example, 135 held a car at some step against such a push before the
+/// moment was checked. (Stop 35 used another sample; since the tyre kick is implicit, stop 36, it
+/// runs otherwise.)
 #[test]
 fn a_car_at_rest_is_pushed_off_when_the_push_has_more_moment_than_its_tyres_hold() {
-    let mu = 0.8605926492016615;
-    let r = monte_carlo_sample([47.36995694167237, 43.20310737866503, 148.27862653748477, mu, 1352.7472540915032]);
+    let mu = 0.8606499558416927;
+    let r = monte_carlo_sample([45.90101901949359, 44.09505991838627, 150.40336525552834, mu, 1390.1974322389485]);
     let h = r.history.as_ref().expect("history");
     let (ha, hb) = (&h.vehicles[0], &h.vehicles[1]);
     let first = ha.speed_kmh.iter().position(|&v| v == 0.0).expect("A stops");

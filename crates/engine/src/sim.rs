@@ -568,25 +568,27 @@ impl Run<'_> {
         let vel_start: Vec<V2> = st.vr.iter().map(|v| v.vel).collect();
         let omega_start: Vec<f64> = st.vr.iter().map(|v| v.omega).collect();
         let force_start: Vec<V2> = st.vr.iter().map(|v| v.force).collect();
-        // 0. Tyre forces from the velocities at the start of the step, applied over the whole step.
+        // 0. The tyres' kick over the whole step, from the velocities at its start (linearly
+        // implicit, [`tyres::kick`]); its impulse is external, and the kinetic energy it takes
+        // is the tyres' work.
         let mut tyre_force = vec![V2::zeros(); nv];
         let mut tyre_moment = vec![0.0; nv];
         for (i, v) in st.vr.iter_mut().enumerate() {
             if v.at_rest {
                 continue;
             }
-            let l = tyres::load(&self.wheels[i], self.setup.road_mu, v.pos, v.heading, v.vel, v.omega, v.impacted);
-            tyre_force[i] = l.force;
-            tyre_moment[i] = l.moment;
-            // The work of the kick, at the mean of the velocities before and after it (exactly the
-            // kinetic energy the kick removes).
             let (m, j) = (models[i].mass_kg, models[i].inertia_kgm2);
-            st.tyre_work +=
-                l.dissipation_w * dt - 0.5 * (l.force.norm_squared() / m + l.moment * l.moment / j) * dt * dt;
-            st.external_impulse += l.force * dt;
-            st.external_ang_impulse += l.moment_origin * dt;
-            v.vel += l.force * (dt / models[i].mass_kg);
-            v.omega += l.moment * (dt / models[i].inertia_kgm2);
+            let (dv, dw) =
+                tyres::kick(&self.wheels[i], self.setup.road_mu, v.impacted, v.heading, (v.vel, v.omega), (m, j), dt);
+            let kinetic = |v: &VehicleRun| 0.5 * m * v.vel.norm_squared() + 0.5 * j * v.omega * v.omega;
+            let before = kinetic(v);
+            v.vel += dv;
+            v.omega += dw;
+            st.tyre_work += before - kinetic(v);
+            st.external_impulse += dv * m;
+            st.external_ang_impulse += m * cross(v.pos, dv) + j * dw;
+            tyre_force[i] = dv * (m / dt);
+            tyre_moment[i] = dw * (j / dt);
         }
         // 1. Half kick with the contact forces of the end of the last step, then move (velocity Verlet).
         for (i, v) in st.vr.iter_mut().enumerate() {

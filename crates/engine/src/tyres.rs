@@ -8,6 +8,9 @@
 //!   longitudinal force from braking (`brake · mu · N`) and rolling resistance (`f_rr · N`); the
 //!   sum is limited to the friction circle `mu·N`.
 //!
+//! The forces act as one kick per time step from the step's start velocities, implicit in how
+//! they change with the velocities ([`kick`]): at walking pace they are stiff dampers.
+//!
 //! Below [`SLIP_REGULARISATION_MPS`] of patch speed every force shrinks linearly with the speed,
 //! which lets a vehicle come to rest without chatter (the force would otherwise flip sign every
 //! step); the extra distance this costs a locked skid is `v_reg² / (2 mu g)`, a millimetre.
@@ -83,20 +86,16 @@ pub fn wheels(
         .collect()
 }
 
-/// The tyre forces on one vehicle, summed: force (global), moment about the CG, and the power they
-/// take out of the motion (non-negative: tyres only dissipate).
+/// The tyre forces on one vehicle, summed: force (global) and moment about the CG.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct TyreLoad {
     pub force: V2,
     pub moment: f64,
-    pub dissipation_w: f64,
-    /// Moment of the force about the global origin (for the angular-momentum balance).
-    pub moment_origin: f64,
 }
 
-/// Tyre forces of a vehicle at CG position `pos`, heading `heading`, velocity `vel`, yaw rate
-/// `omega`. `impacted` tells whether its first contact has happened (for `locked_after_impact`).
-pub fn load(wheels: &[Wheel], mu: f64, pos: V2, heading: f64, vel: V2, omega: f64, impacted: bool) -> TyreLoad {
+/// Tyre forces of a vehicle at heading `heading`, velocity `vel`, yaw rate `omega`. `impacted`
+/// tells whether its first contact has happened (for `locked_after_impact`).
+pub fn load(wheels: &[Wheel], mu: f64, heading: f64, vel: V2, omega: f64, impacted: bool) -> TyreLoad {
     let mut out = TyreLoad::default();
     if mu <= 0.0 {
         return out;
@@ -104,37 +103,98 @@ pub fn load(wheels: &[Wheel], mu: f64, pos: V2, heading: f64, vel: V2, omega: f6
     let (c, s) = (heading.cos(), heading.sin());
     for w in wheels {
         let r = rotate(w.position, c, s);
-        let v = vel + perp(r) * omega;
-        let speed = v.norm();
-        if speed == 0.0 {
-            continue;
-        }
-        let limit = mu * w.normal_load_n;
-        let scale = (speed / SLIP_REGULARISATION_MPS).min(1.0);
-        let locked = w.locked || (w.locked_after_impact && impacted);
-        let f = if locked {
-            -v / speed * limit
-        } else {
-            let el = rotate(w.steer_dir, c, s);
-            let et = perp(el);
-            let vl = v.dot(&el);
-            let vt = v.dot(&et);
-            let alpha = vt.atan2(vl.abs());
-            let lateral = -CORNERING_COEFFICIENT_PER_RAD * w.normal_load_n * alpha;
-            let longitudinal = -vl.signum() * (w.brake * limit + ROLLING_RESISTANCE * w.normal_load_n);
-            let mut f = el * longitudinal + et * lateral;
-            let m = f.norm();
-            if m > limit {
-                f *= limit / m;
-            }
-            f
-        } * scale;
+        let f = wheel_force(w, mu, impacted, c, s, vel + perp(r) * omega);
         out.force += f;
         out.moment += crate::geometry::cross(r, f);
-        out.moment_origin += crate::geometry::cross(pos + r, f);
-        out.dissipation_w -= f.dot(&v);
     }
     out
+}
+
+/// One wheel's force (world axes) at its contact patch's velocity `v`, on a vehicle whose heading
+/// has cosine `c` and sine `s`.
+fn wheel_force(w: &Wheel, mu: f64, impacted: bool, c: f64, s: f64, v: V2) -> V2 {
+    let speed = v.norm();
+    if speed == 0.0 {
+        return V2::zeros();
+    }
+    let limit = mu * w.normal_load_n;
+    let scale = (speed / SLIP_REGULARISATION_MPS).min(1.0);
+    let locked = w.locked || (w.locked_after_impact && impacted);
+    let f = if locked {
+        -v / speed * limit
+    } else {
+        let el = rotate(w.steer_dir, c, s);
+        let et = perp(el);
+        let vl = v.dot(&el);
+        let vt = v.dot(&et);
+        let alpha = vt.atan2(vl.abs());
+        let lateral = -CORNERING_COEFFICIENT_PER_RAD * w.normal_load_n * alpha;
+        let longitudinal = -vl.signum() * (w.brake * limit + ROLLING_RESISTANCE * w.normal_load_n);
+        let mut f = el * longitudinal + et * lateral;
+        let m = f.norm();
+        if m > limit {
+            f *= limit / m;
+        }
+        f
+    };
+    f * scale
+}
+
+/// What the tyres change of a vehicle's velocity and yaw rate over a step of `h` seconds.
+///
+/// The kick is linearly implicit (Rosenbrock–Euler): `(M - h K) Δw = h F(w)`, with `F` the
+/// wheels' force and moment at the step's start velocities `w = (v, ω)`, `M = diag(m, m, J)` and
+/// `K = ∂F/∂w`, summed from each wheel's force differentiated by finite differences. The forces
+/// are applied over the whole step, and at low speed they are stiff: a rolling wheel's side force
+/// grows with its slip angle, `v_t / v_l`, so a yaw rate is damped by about `sum C N x² / v_l`
+/// (below [`SLIP_REGULARISATION_MPS`], `/ v_reg`). Explicit kicks at 5 ms are unstable there: a
+/// car at 0.5 km/h pushing another at rest (`tests/tyres.rs`) rocked in yaw with an oscillation
+/// that grew 3.5 times per step from round-off until the friction circles cut it off; a free
+/// run-out's last kilometre per hour is in that regime too. Implicit in `K` the damping is stable
+/// at any speed; where `h K` is small against `M` (at speed) the kick is the explicit one to
+/// first order in `h`.
+///
+/// `(vel, omega)` are the velocity and yaw rate, `(mass_kg, inertia_kgm2)` the vehicle's mass and
+/// yaw inertia; `impacted` as for [`load`]. Returns the changes of velocity and yaw rate.
+pub fn kick(
+    wheels: &[Wheel],
+    mu: f64,
+    impacted: bool,
+    heading: f64,
+    (vel, omega): (V2, f64),
+    (mass_kg, inertia_kgm2): (f64, f64),
+    h: f64,
+) -> (V2, f64) {
+    use nalgebra::{Matrix2, Matrix2x3, Matrix3, Vector3};
+    if mu <= 0.0 {
+        return (V2::zeros(), 0.0);
+    }
+    let (c, s) = (heading.cos(), heading.sin());
+    let mut force = Vector3::zeros();
+    let mut stiffness = Matrix3::zeros();
+    for w in wheels {
+        let r = rotate(w.position, c, s);
+        let v = vel + perp(r) * omega;
+        let f = wheel_force(w, mu, impacted, c, s, v);
+        // The patch velocity's part of (v, ω), and the force's part of (F, M): `lever` and its transpose.
+        let lever = Matrix2x3::new(1.0, 0.0, -r.y, 0.0, 1.0, r.x);
+        force += lever.transpose() * f;
+        let eps = 1e-7 * v.norm().max(SLIP_REGULARISATION_MPS);
+        let column = |d: V2| (wheel_force(w, mu, impacted, c, s, v + d * eps) - f) / eps;
+        let slope = Matrix2::from_columns(&[column(V2::new(1.0, 0.0)), column(V2::new(0.0, 1.0))]);
+        stiffness += lever.transpose() * slope * lever;
+    }
+    if force == Vector3::zeros() {
+        return (V2::zeros(), 0.0);
+    }
+    let inertia = Matrix3::from_diagonal(&Vector3::new(mass_kg, mass_kg, inertia_kgm2));
+    let explicit = Vector3::new(force.x / mass_kg, force.y / mass_kg, force.z / inertia_kgm2) * h;
+    let dw = (inertia - stiffness * h)
+        .lu()
+        .solve(&(force * h))
+        .filter(|d| d.iter().all(|x| x.is_finite()))
+        .unwrap_or(explicit);
+    (V2::new(dw.x, dw.y), dw.z)
 }
 
 /// Whether the wheels of a vehicle at `heading` hold a contact force `force` (world axes) and
@@ -254,21 +314,20 @@ mod tests {
         for x in &mut w {
             x.locked = true;
         }
-        let l = load(&w, 0.8, V2::zeros(), 0.3, V2::new(10.0, 2.0), 0.0, false);
+        let l = load(&w, 0.8, 0.3, V2::new(10.0, 2.0), 0.0, false);
         assert!((l.force.norm() - 0.8 * 1500.0 * 9.81).abs() < 1e-6);
         assert!(l.force.dot(&V2::new(10.0, 2.0)) < 0.0);
         assert!(l.moment.abs() < 1e-6);
-        assert!(l.dissipation_w > 0.0);
     }
 
     #[test]
     fn rolling_wheels_resist_side_slip_up_to_the_friction_circle() {
         let w = four(1500.0);
         // Sliding sideways at 1 m/s while rolling forward at 10 m/s: a lateral force against it.
-        let l = load(&w, 0.8, V2::zeros(), 0.0, V2::new(10.0, 1.0), 0.0, false);
+        let l = load(&w, 0.8, 0.0, V2::new(10.0, 1.0), 0.0, false);
         assert!(l.force.y < 0.0);
         // Sideways at 10 m/s: saturated at the friction circle.
-        let l = load(&w, 0.8, V2::zeros(), 0.0, V2::new(0.5, 10.0), 0.0, false);
+        let l = load(&w, 0.8, 0.0, V2::new(0.5, 10.0), 0.0, false);
         assert!(l.force.norm() <= 0.8 * 1500.0 * 9.81 + 1e-6);
         assert!(l.force.norm() > 0.7 * 1500.0 * 9.81);
     }
