@@ -174,7 +174,9 @@ fn slow_side_push(dt_ms: f64) -> recontour_engine::SimResult {
 /// used to rock in yaw with an oscillation that grew 3.5 times per step from round-off to
 /// 0.62 deg/s, where the friction circles cut it off, and the energy balance left 5.6 %
 /// unaccounted for. With the kick implicit in that damping B stays straight, the balance
-/// closes to what it does at 1 ms, and B stops where it does at 1 ms to a tenth of a millimetre.
+/// closes to within 1e-3 of what it does at 1 ms, and B stops where it does at 1 ms to within
+/// 0.25 mm (0.1 mm; 0.44 mm before). (B starts at 0.14 m/s, above the regularisation speed; the
+/// damping grows as it slows down.)
 #[test]
 fn a_car_pushing_another_at_walking_pace_does_not_rock_in_yaw() {
     let (r, fine) = (slow_side_push(5.0), slow_side_push(1.0));
@@ -186,6 +188,7 @@ fn a_car_pushing_another_at_walking_pace_does_not_rock_in_yaw() {
     assert!(!r.impacts.is_empty(), "B reaches A");
     assert!(rocking < 1e-6 && turned < 1e-6, "B rocks: {rocking} deg/s, {turned} deg");
     assert!(r.balances.energy_residual_rel.abs() < 0.01, "{:?}", r.balances);
+    assert!((r.balances.energy_residual_rel - fine.balances.energy_residual_rel).abs() < 1e-3);
     let (rb, rb_fine) =
         (r.vehicles[1].rest.as_ref().expect("B rests"), fine.vehicles[1].rest.as_ref().expect("B rests"));
     println!("B rests at x {} m (5 ms) and {} m (1 ms)", rb.x_m, rb_fine.x_m);
@@ -258,8 +261,8 @@ fn a_car_at_rest_stays_put_while_another_pushes_it_with_less_than_its_grip() {
 
 /// A sample of the Monte Carlo example (A 45.9 km/h and 1390 kg, B 44.1 km/h at 150.4 deg, road
 /// friction 0.86) in which A stops at 1.26 s while B still pushes at its front corner at 3 km/h.
-/// The push's force is within A's grip (`road_friction · m · g`: 0.65 g), but its moment about
-/// A's CG is more than A's four friction circles can hold together with that force
+/// The push's force alone, 0.65 g, is within A's grip of 0.86 g (`road_friction · m · g`), but
+/// its moment about A's CG is more than A's four friction circles can hold together with that force
 /// (`tyres::grip_utilisation`): A is pushed off again, turning, instead of being held. Counted
 /// over 2,000 samples of the example, 135 held a car at some step against such a push before the
 /// moment was checked. (Stop 35 used another sample; since the tyre kick is implicit, stop 36, it

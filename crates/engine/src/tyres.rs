@@ -150,9 +150,11 @@ fn wheel_force(w: &Wheel, mu: f64, impacted: bool, c: f64, s: f64, v: V2) -> V2 
 /// (below [`SLIP_REGULARISATION_MPS`], `/ v_reg`). Explicit kicks at 5 ms are unstable there: a
 /// car at 0.5 km/h pushing another at rest (`tests/tyres.rs`) rocked in yaw with an oscillation
 /// that grew 3.5 times per step from round-off until the friction circles cut it off; a free
-/// run-out's last kilometre per hour is in that regime too. Implicit in `K` the damping is stable
-/// at any speed; where `h K` is small against `M` (at speed) the kick is the explicit one to
-/// first order in `h`.
+/// run-out's last kilometre per hour is in that regime too. Implicit in `K`, a damping that grows
+/// with the slip is stable however stiff; where `h K` is small against `M` (at speed) the kick is
+/// the explicit one to first order in `h`. A side force saturated at the friction circle does not
+/// grow with the slip (it is Coulomb-like in it), so there `K` has no damping across the wheel
+/// and the kick can still overshoot the slip, as the explicit one did, by up to `mu g h`.
 ///
 /// `(vel, omega)` are the velocity and yaw rate, `(mass_kg, inertia_kgm2)` the vehicle's mass and
 /// yaw inertia; `impacted` as for [`load`]. Returns the changes of velocity and yaw rate.
@@ -165,7 +167,7 @@ pub fn kick(
     (mass_kg, inertia_kgm2): (f64, f64),
     h: f64,
 ) -> (V2, f64) {
-    use nalgebra::{Matrix2, Matrix2x3, Matrix3, Vector3};
+    use nalgebra::{Matrix2x3, Matrix3, Vector3};
     if mu <= 0.0 {
         return (V2::zeros(), 0.0);
     }
@@ -179,9 +181,15 @@ pub fn kick(
         // The patch velocity's part of (v, ω), and the force's part of (F, M): `lever` and its transpose.
         let lever = Matrix2x3::new(1.0, 0.0, -r.y, 0.0, 1.0, r.x);
         force += lever.transpose() * f;
+        // Differences along and across the wheel, the one along it away from zero: the
+        // longitudinal force changes sign with the rolling speed, and a difference across that
+        // jump would be a slope of 2 f / eps.
+        let el = rotate(w.steer_dir, c, s);
+        let et = perp(el);
         let eps = 1e-7 * v.norm().max(SLIP_REGULARISATION_MPS);
-        let column = |d: V2| (wheel_force(w, mu, impacted, c, s, v + d * eps) - f) / eps;
-        let slope = Matrix2::from_columns(&[column(V2::new(1.0, 0.0)), column(V2::new(0.0, 1.0))]);
+        let along = eps * v.dot(&el).signum();
+        let slope = (wheel_force(w, mu, impacted, c, s, v + el * along) - f) / along * el.transpose()
+            + (wheel_force(w, mu, impacted, c, s, v + et * eps) - f) / eps * et.transpose();
         stiffness += lever.transpose() * slope * lever;
     }
     if force == Vector3::zeros() {
@@ -330,6 +338,35 @@ mod tests {
         let l = load(&w, 0.8, 0.0, V2::new(0.5, 10.0), 0.0, false);
         assert!(l.force.norm() <= 0.8 * 1500.0 * 9.81 + 1e-6);
         assert!(l.force.norm() > 0.7 * 1500.0 * 9.81);
+    }
+
+    /// The kick is implicit in the tyres' damping. A car rolling at 0.2 m/s with a side slip of
+    /// 1 mm/s (its CG halfway between the axles, so the side forces have no moment) has a side
+    /// force `F = -C m g atan(v_t / v_l)`, damped across by `c = C m g v_l / (v_l² + v_t²)` (the
+    /// cornering coefficient times the weight, over the rolling speed), and along it the rolling
+    /// resistance takes `f_rr g h` whatever the damping. Over a step of 5 ms the side slip
+    /// changes by `h (F + K_tl Δv_l) / (m + h c)` (with `K_tl = C m g v_t / (v_l² + v_t²)`, the
+    /// side force's growth as the car slows): it keeps about `m / (m + h c)` of itself, 0.26,
+    /// where an explicit kick, `1 - h c / m`, would reverse it to -1.8 times.
+    #[test]
+    fn the_kick_damps_a_side_slip_implicitly() {
+        let w = wheels(1500.0, 9.81, 1.35, 2.7, 1.5, 1.5, &[]);
+        let (m, g, h, vl, vt) = (1500.0, 9.81, 0.005, 0.2, 0.001);
+        let (dv, dw) = kick(&w, 0.8, false, 0.0, (V2::new(vl, vt), 0.0), (m, 2500.0), h);
+        let along = -ROLLING_RESISTANCE * g * h;
+        assert!((dv.x - along).abs() < 1e-9 * along.abs(), "{} vs {along}", dv.x);
+        let cmg = CORNERING_COEFFICIENT_PER_RAD * m * g;
+        let (c, k_tl) = (cmg * vl / (vl * vl + vt * vt), cmg * vt / (vl * vl + vt * vt));
+        let exact = h * (-cmg * (vt / vl).atan() + k_tl * along) / (m + h * c);
+        println!(
+            "side slip kept {}, exactly {}, m / (m + h c) = {}",
+            1.0 + dv.y / vt,
+            1.0 + exact / vt,
+            m / (m + h * c)
+        );
+        assert!((dv.y - exact).abs() < 1e-6 * exact.abs(), "{} vs {exact}", dv.y);
+        assert!((1.0 + dv.y / vt - m / (m + h * c)).abs() < 0.01 && 1.0 - h * c / m < -1.5);
+        assert!(dw.abs() < 1e-9, "no yaw: {dw}");
     }
 
     /// A push through the CG uses every wheel's circle to the same fraction, `|F| / (mu m g)`; a
