@@ -458,7 +458,6 @@ struct StepReport {
     contact_force: Vec<f64>,
     /// Tyre force of the step (acting from its start).
     tyre_force: Vec<V2>,
-    tyre_moment: Vec<f64>,
     /// Impulse of the contact forces over the step, and the velocities at its start.
     impulse: Vec<V2>,
     vel_start: Vec<V2>,
@@ -572,7 +571,6 @@ impl Run<'_> {
         // implicit, [`tyres::kick`]); its impulse is external, and the kinetic energy it takes
         // is the tyres' work.
         let mut tyre_force = vec![V2::zeros(); nv];
-        let mut tyre_moment = vec![0.0; nv];
         for (i, v) in st.vr.iter_mut().enumerate() {
             if v.at_rest {
                 continue;
@@ -588,7 +586,6 @@ impl Run<'_> {
             st.external_impulse += dv * m;
             st.external_ang_impulse += m * cross(v.pos, dv) + j * dw;
             tyre_force[i] = dv * (m / dt);
-            tyre_moment[i] = dw * (j / dt);
         }
         // 1. Half kick with the contact forces of the end of the last step, then move (velocity Verlet).
         for (i, v) in st.vr.iter_mut().enumerate() {
@@ -660,7 +657,6 @@ impl Run<'_> {
             impulse: vec![V2::zeros(); nv],
             contact_force: Vec::new(),
             tyre_force: Vec::new(),
-            tyre_moment: Vec::new(),
             vel_start: Vec::new(),
             omega_start: Vec::new(),
             turning: None,
@@ -981,7 +977,6 @@ impl Run<'_> {
             }
         }
         rep.tyre_force = tyre_force;
-        rep.tyre_moment = tyre_moment;
         rep.vel_start = vel_start;
         rep.omega_start = omega_start;
         rep.contacts = contacts;

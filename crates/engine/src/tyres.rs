@@ -15,6 +15,8 @@
 //! which lets a vehicle come to rest without chatter (the force would otherwise flip sign every
 //! step); the extra distance this costs a locked skid is `v_reg² / (2 mu g)`, a millimetre.
 
+use nalgebra::Matrix2;
+
 use crate::geometry::{V2, perp, rotate};
 use crate::scenario::{WheelId, WheelSetting};
 
@@ -86,65 +88,60 @@ pub fn wheels(
         .collect()
 }
 
-/// The tyre forces on one vehicle, summed: force (global) and moment about the CG.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct TyreLoad {
-    pub force: V2,
-    pub moment: f64,
-}
-
-/// Tyre forces of a vehicle at heading `heading`, velocity `vel`, yaw rate `omega`. `impacted`
-/// tells whether its first contact has happened (for `locked_after_impact`).
-pub fn load(wheels: &[Wheel], mu: f64, heading: f64, vel: V2, omega: f64, impacted: bool) -> TyreLoad {
-    let mut out = TyreLoad::default();
-    if mu <= 0.0 {
-        return out;
-    }
-    let (c, s) = (heading.cos(), heading.sin());
-    for w in wheels {
-        let r = rotate(w.position, c, s);
-        let f = wheel_force(w, mu, impacted, c, s, vel + perp(r) * omega);
-        out.force += f;
-        out.moment += crate::geometry::cross(r, f);
-    }
-    out
-}
-
 /// One wheel's force (world axes) at its contact patch's velocity `v`, on a vehicle whose heading
-/// has cosine `c` and sine `s`.
-fn wheel_force(w: &Wheel, mu: f64, impacted: bool, c: f64, s: f64, v: V2) -> V2 {
+/// has cosine `c` and sine `s`, and its derivative with respect to `v` (world axes; what the
+/// implicit kick needs). The derivative is the force's own, taken by hand along each branch: a
+/// finite difference cost two more force evaluations per wheel and step, a third of a long
+/// run-out's tyre work, and across the longitudinal force's jump at zero rolling speed it would
+/// be a slope of `2 f / eps`, which the derivative leaves out (the jump is a step, not a damper).
+fn wheel_force(w: &Wheel, mu: f64, impacted: bool, c: f64, s: f64, v: V2) -> (V2, Matrix2<f64>) {
     let speed = v.norm();
     if speed == 0.0 {
-        return V2::zeros();
+        return (V2::zeros(), Matrix2::zeros());
     }
     let limit = mu * w.normal_load_n;
-    let scale = (speed / SLIP_REGULARISATION_MPS).min(1.0);
     let locked = w.locked || (w.locked_after_impact && impacted);
-    let f = if locked {
-        -v / speed * limit
+    let unit = v / speed;
+    let (f, slope) = if locked {
+        // -limit v / |v|, whose derivative is -limit (I - v vᵀ / |v|²) / |v|.
+        (-unit * limit, -(Matrix2::identity() - unit * unit.transpose()) * (limit / speed))
     } else {
         let el = rotate(w.steer_dir, c, s);
         let et = perp(el);
         let vl = v.dot(&el);
         let vt = v.dot(&et);
         let alpha = vt.atan2(vl.abs());
-        let lateral = -CORNERING_COEFFICIENT_PER_RAD * w.normal_load_n * alpha;
+        let cn = CORNERING_COEFFICIENT_PER_RAD * w.normal_load_n;
+        let lateral = -cn * alpha;
         let longitudinal = -vl.signum() * (w.brake * limit + ROLLING_RESISTANCE * w.normal_load_n);
-        let mut f = el * longitudinal + et * lateral;
+        let f = el * longitudinal + et * lateral;
+        // d alpha / d v = (-sign(vl) vt el + |vl| et) / |v|², the longitudinal force constant
+        // on either side of its jump.
+        let dalpha = (el * (-vl.signum() * vt) + et * vl.abs()) / (speed * speed);
+        let slope = et * dalpha.transpose() * -cn;
         let m = f.norm();
         if m > limit {
-            f *= limit / m;
+            // On the circle: f limit / |f|, whose derivative projects out the part along f.
+            let e = f / m;
+            (e * limit, (Matrix2::identity() - e * e.transpose()) * slope * (limit / m))
+        } else {
+            (f, slope)
         }
-        f
     };
-    f * scale
+    if speed < SLIP_REGULARISATION_MPS {
+        // f speed / v_reg: the product rule.
+        let scale = speed / SLIP_REGULARISATION_MPS;
+        (f * scale, slope * scale + f * unit.transpose() / SLIP_REGULARISATION_MPS)
+    } else {
+        (f, slope)
+    }
 }
 
 /// What the tyres change of a vehicle's velocity and yaw rate over a step of `h` seconds.
 ///
 /// The kick is linearly implicit (Rosenbrock–Euler): `(M - h K) Δw = h F(w)`, with `F` the
 /// wheels' force and moment at the step's start velocities `w = (v, ω)`, `M = diag(m, m, J)` and
-/// `K = ∂F/∂w`, summed from each wheel's force differentiated by finite differences. The forces
+/// `K = ∂F/∂w`, summed from each wheel's force derivative (`wheel_force`, taken by hand). The forces
 /// are applied over the whole step, and at low speed they are stiff: a rolling wheel's side force
 /// grows with its slip angle, `v_t / v_l`, so a yaw rate is damped by about `sum C N x² / v_l`
 /// (below [`SLIP_REGULARISATION_MPS`], `/ v_reg`). Explicit kicks at 5 ms are unstable there: a
@@ -157,7 +154,8 @@ fn wheel_force(w: &Wheel, mu: f64, impacted: bool, c: f64, s: f64, v: V2) -> V2 
 /// and the kick can still overshoot the slip, as the explicit one did, by up to `mu g h`.
 ///
 /// `(vel, omega)` are the velocity and yaw rate, `(mass_kg, inertia_kgm2)` the vehicle's mass and
-/// yaw inertia; `impacted` as for [`load`]. Returns the changes of velocity and yaw rate.
+/// yaw inertia; `impacted` tells whether its first contact has happened (for
+/// `locked_after_impact`). Returns the changes of velocity and yaw rate.
 pub fn kick(
     wheels: &[Wheel],
     mu: f64,
@@ -177,19 +175,10 @@ pub fn kick(
     for w in wheels {
         let r = rotate(w.position, c, s);
         let v = vel + perp(r) * omega;
-        let f = wheel_force(w, mu, impacted, c, s, v);
+        let (f, slope) = wheel_force(w, mu, impacted, c, s, v);
         // The patch velocity's part of (v, ω), and the force's part of (F, M): `lever` and its transpose.
         let lever = Matrix2x3::new(1.0, 0.0, -r.y, 0.0, 1.0, r.x);
         force += lever.transpose() * f;
-        // Differences along and across the wheel, the one along it away from zero: the
-        // longitudinal force changes sign with the rolling speed, and a difference across that
-        // jump would be a slope of 2 f / eps.
-        let el = rotate(w.steer_dir, c, s);
-        let et = perp(el);
-        let eps = 1e-7 * v.norm().max(SLIP_REGULARISATION_MPS);
-        let along = eps * v.dot(&el).signum();
-        let slope = (wheel_force(w, mu, impacted, c, s, v + el * along) - f) / along * el.transpose()
-            + (wheel_force(w, mu, impacted, c, s, v + et * eps) - f) / eps * et.transpose();
         stiffness += lever.transpose() * slope * lever;
     }
     if force == Vector3::zeros() {
@@ -303,6 +292,30 @@ pub fn grip_utilisation(wheels: &[Wheel], mu: f64, force: V2, moment: f64) -> Op
 mod tests {
     use super::*;
 
+    /// The tyre forces on one vehicle, summed: force (global) and moment about the CG (what the
+    /// kick applies, for the tests of the force model).
+    #[derive(Clone, Copy, Debug, Default)]
+    struct TyreLoad {
+        force: V2,
+        moment: f64,
+    }
+
+    /// Tyre forces of a vehicle at heading `heading`, velocity `vel`, yaw rate `omega`.
+    fn load(wheels: &[Wheel], mu: f64, heading: f64, vel: V2, omega: f64, impacted: bool) -> TyreLoad {
+        let mut out = TyreLoad::default();
+        if mu <= 0.0 {
+            return out;
+        }
+        let (c, s) = (heading.cos(), heading.sin());
+        for w in wheels {
+            let r = rotate(w.position, c, s);
+            let (f, _) = wheel_force(w, mu, impacted, c, s, vel + perp(r) * omega);
+            out.force += f;
+            out.moment += crate::geometry::cross(r, f);
+        }
+        out
+    }
+
     fn four(mass: f64) -> Vec<Wheel> {
         wheels(mass, 9.81, 1.2, 2.7, 1.5, 1.5, &[])
     }
@@ -367,6 +380,62 @@ mod tests {
         assert!((dv.y - exact).abs() < 1e-6 * exact.abs(), "{} vs {exact}", dv.y);
         assert!((1.0 + dv.y / vt - m / (m + h * c)).abs() < 0.01 && 1.0 - h * c / m < -1.5);
         assert!(dw.abs() < 1e-9, "no yaw: {dw}");
+    }
+
+    /// Each wheel's force derivative against central differences of its force, on every branch:
+    /// locked and rolling, below and above the regularisation speed, inside and on the friction
+    /// circle, braked, steered, rolling forwards and backwards. Velocities within `4 eps` of a
+    /// branch's edge (the circle, the regularisation speed, zero rolling speed) are left out: a
+    /// difference across an edge is not a derivative.
+    #[test]
+    fn the_force_derivative_is_the_forces_slope() {
+        let mut wheel = four(1500.0).remove(0);
+        let mut checked = [0usize; 2];
+        let mut seed = 12345u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for k in 0..4000 {
+            wheel.locked = k % 2 == 0;
+            wheel.brake = if k % 3 == 0 { 0.5 } else { 0.0 };
+            let steer: f64 = if k % 5 == 0 { 0.3 } else { 0.0 };
+            wheel.steer_dir = V2::new(steer.cos(), steer.sin());
+            let heading = 6.0 * next();
+            let (c, s) = (heading.cos(), heading.sin());
+            // Patch speeds from 1 mm/s to 30 m/s, log-uniform, in every direction.
+            let speed = 1e-3 * (3e4f64).powf(next());
+            let angle = 6.3 * next();
+            let v = V2::new(angle.cos(), angle.sin()) * speed;
+            let eps = 1e-6 * speed;
+            let el = rotate(wheel.steer_dir, c, s);
+            let limit = 0.8 * wheel.normal_load_n;
+            // The rolling force before the friction circle limits it.
+            let (vl, vt) = (v.dot(&el), v.dot(&perp(el)));
+            let n = wheel.normal_load_n;
+            let unlimited = V2::new(
+                wheel.brake * limit + ROLLING_RESISTANCE * n,
+                CORNERING_COEFFICIENT_PER_RAD * n * vt.atan2(vl.abs()),
+            )
+            .norm();
+            let edge = (speed - SLIP_REGULARISATION_MPS).abs() < 4.0 * eps
+                || (!wheel.locked && (vl.abs() < 4.0 * eps || (unlimited - limit).abs() < 1e-4 * limit));
+            if edge {
+                continue;
+            }
+            let (f, slope) = wheel_force(&wheel, 0.8, false, c, s, v);
+            for (col, e) in [V2::x(), V2::y()].into_iter().enumerate() {
+                let (fp, _) = wheel_force(&wheel, 0.8, false, c, s, v + e * eps);
+                let (fm, _) = wheel_force(&wheel, 0.8, false, c, s, v - e * eps);
+                let diff = (fp - fm) / (2.0 * eps);
+                let scale = f.norm() / speed + 1e-9;
+                let err = (diff - slope.column(col)).norm();
+                assert!(err < 1e-5 * scale, "k {k} v {v:?}: {diff:?} against {:?}", slope.column(col));
+            }
+            checked[usize::from(wheel.locked)] += 1;
+        }
+        println!("checked rolling {} and locked {}", checked[0], checked[1]);
+        assert!(checked.iter().all(|&n| n > 1500));
     }
 
     /// A push through the CG uses every wheel's circle to the same fraction, `|F| / (mu m g)`; a
