@@ -757,6 +757,16 @@ async fn uncertainty(c: &Client, tmp: &Path, result: &Value) -> Result<(), E> {
     let cli: Value = serde_json::from_str(&std::fs::read_to_string(&out)?)?;
     let p50 = cli["vehicles"][0]["delta_v_kmh"]["p50"].as_f64().ok_or("p50")?;
     assert_eq!(shown, format!("{p50:.1}"), "the app's p50 against the command line's");
+    // The percentiles' confidence intervals: the median's bounded on both sides, the 95th
+    // percentile's open above (40 samples cannot bound it: 0.95^40 > 2.5 %).
+    let row = r#"#mc-table tr[data-vehicle="fiorino"][data-quantity="delta-V (km/h)"]"#;
+    let ci50 = find(c, &format!("{row} .ci-p50")).await?.text().await?;
+    let ci = &cli["vehicles"][0]["delta_v_kmh"]["ci95"];
+    let (lo, hi) = (ci["p50"][0].as_f64().ok_or("ci low")?, ci["p50"][1].as_f64().ok_or("ci high")?);
+    assert!(lo <= p50 && p50 <= hi, "the median {p50} outside its interval {lo}..{hi}");
+    assert_eq!(ci50, format!("{lo:.1} to {hi:.1}"), "the app's interval of the median against the command line's");
+    let ci95 = find(c, &format!("{row} .ci-p95")).await?.text().await?;
+    assert!(ci["p95"][1].is_null() && ci95.starts_with("≥ "), "the 95th percentile's interval reads {ci95:?}");
     let done = wait_for("the progress to read 40 / 40", || async {
         Ok(find(c, "#study-progress-text").await?.text().await? == "40 / 40 runs")
     })

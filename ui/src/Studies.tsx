@@ -12,7 +12,7 @@ import { shortTime } from './common';
 import { showError } from './errors';
 import { colorOf, PlanView } from './draw';
 import type { Pt } from './geometry';
-import { fitTemplate, histogramBars, measuredRest, montecarloTemplate, restScatter } from './studies';
+import { fitTemplate, fixed, histogramBars, interval, measuredRest, montecarloTemplate, pct, restScatter } from './studies';
 import { type Quantity, quantities } from './specEditor';
 import { ParameterRows, UnknownRows } from './StudySpecs';
 
@@ -204,16 +204,6 @@ export function UncertaintyTab({ detail, onChanged }: { detail: CaseDetail; onCh
   );
 }
 
-/** Fixed decimals without a minus sign on a value that rounds to zero. */
-function fixed(x: number, d: number) {
-  const t = x.toFixed(d);
-  return /^-0(\.0+)?$/.test(t) ? t.slice(1) : t;
-}
-
-function pct(x: number | null) {
-  return x === null ? '—' : `${(100 * x).toFixed(1)} %`;
-}
-
 function McView({ r, measured }: { r: McResult; measured: (Pt | null)[] }) {
   const rows: [string, string, Stats | null, number, number][] = [];
   for (const v of r.vehicles) {
@@ -241,6 +231,11 @@ function McView({ r, measured }: { r: McResult; measured: (Pt | null)[] }) {
               <th>p5</th>
               <th>p50</th>
               <th>p95</th>
+              <th title="95 % confidence intervals of the percentiles from these runs' order statistics: the sampling error alone, no distribution assumed; ≤ or ≥ where too few runs bound the other side">
+                95 % CI of p5
+              </th>
+              <th>of p50</th>
+              <th>of p95</th>
             </tr>
           </thead>
           <tbody>
@@ -253,6 +248,9 @@ function McView({ r, measured }: { r: McResult; measured: (Pt | null)[] }) {
                   <td class="mono">{fixed((s as Stats).p5 * k, d)}</td>
                   <td class="mono p50">{fixed((s as Stats).p50 * k, d)}</td>
                   <td class="mono">{fixed((s as Stats).p95 * k, d)}</td>
+                  <td class="mono ci-p5">{interval((s as Stats).ci95?.p5, k, d)}</td>
+                  <td class="mono ci-p50">{interval((s as Stats).ci95?.p50, k, d)}</td>
+                  <td class="mono ci-p95">{interval((s as Stats).ci95?.p95, k, d)}</td>
                 </tr>
               ))}
           </tbody>
@@ -275,12 +273,12 @@ function McView({ r, measured }: { r: McResult; measured: (Pt | null)[] }) {
       <ul class="hint">
         {r.vehicles.map((v) => (
           <li data-vehicle={v.id}>
-            {v.id}: {v.within_rest_fraction === null ? 'no rest position measured' : `within the measured rest position in ${pct(v.within_rest_fraction)}`};{' '}
-            {v.within_crush_fraction === null ? 'no crush measured' : `within the measured crush in ${pct(v.within_crush_fraction)}`}
+            {v.id}: {v.within_rest_fraction === null ? 'no rest position measured' : `within the measured rest position in ${pct(v.within_rest_fraction, v.within_rest_fraction_ci95)}`};{' '}
+            {v.within_crush_fraction === null ? 'no crush measured' : `within the measured crush in ${pct(v.within_crush_fraction, v.within_crush_fraction_ci95)}`}
             {v.not_at_rest > 0 ? `; still moving at the end of ${v.not_at_rest} runs` : ''}
           </li>
         ))}
-        {r.within_all_fraction !== null && <li>within every measurement: {pct(r.within_all_fraction)}</li>}
+        {r.within_all_fraction !== null && <li>within every measurement: {pct(r.within_all_fraction, r.within_all_fraction_ci95)}</li>}
       </ul>
     </div>
   );

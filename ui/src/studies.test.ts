@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { fitTemplate, histogramBars, measuredRest, montecarloTemplate, restScatter } from './studies';
+import { fitTemplate, histogramBars, interval, measuredRest, montecarloTemplate, pct, restScatter } from './studies';
 
 const scenario = {
   environment: { road_friction: 0.8 },
@@ -51,5 +51,21 @@ describe('plots', () => {
     const bare = restScatter(samples, m, null);
     expect(bare.circles).toEqual([]);
     expect(bare.extent).toEqual([[0.5, -1.5], [10.5, 2.5]]);
+  });
+});
+
+describe('confidence intervals', () => {
+  it('prints an interval as the report does, an open side as a bound', () => {
+    expect(interval([1.234, 2], 1, 2)).toBe('1.23 to 2.00');
+    expect(interval([-3.581, -0.001], 1, 2)).toBe('-3.58 to 0.00');
+    expect(interval([null, 2000], 1e-3, 1)).toBe('≤ 2.0');
+    expect(interval([5, null], 1, 0)).toBe('≥ 5');
+    expect(interval([null, null], 1, 0)).toBe('—');
+    expect(interval(undefined, 1, 0)).toBe('—');
+  });
+  it('gives a fraction its interval in per cent', () => {
+    expect(pct(0.125, [0.071, 0.199])).toBe('12.5 % (95 % CI 7.1–19.9 %)');
+    expect(pct(0.125, null)).toBe('12.5 %');
+    expect(pct(null)).toBe('—');
   });
 });

@@ -62,3 +62,26 @@ export function restScatter(samples: { vehicles: { rest?: { x_m: number; y_m: nu
   const dot_m = Math.max(b.maxX - b.minX + 1, b.maxY - b.minY + 1) / 200;
   return { dots, circles, extent: pad, dot_m };
 }
+
+/** Fixed decimals without a minus sign on a value that rounds to zero. */
+export function fixed(x: number, d: number) {
+  const t = x.toFixed(d);
+  return /^-0(\.0+)?$/.test(t) ? t.slice(1) : t;
+}
+
+export function pct(x: number | null, ci?: [number, number] | null) {
+  if (x === null) return '—';
+  const f = `${(100 * x).toFixed(1)} %`;
+  return ci ? `${f} (95 % CI ${(100 * ci[0]).toFixed(1)}–${(100 * ci[1]).toFixed(1)} %)` : f;
+}
+
+/** A percentile's 95 % confidence interval as the CLI and the report print it
+ * (`recontour_uncertainty::stats::interval_text`): an open side reads as a bound. */
+export function interval(iv: [number | null, number | null] | undefined, k: number, d: number) {
+  if (!iv) return '—';
+  const [lo, hi] = iv;
+  if (lo !== null && hi !== null) return `${fixed(lo * k, d)} to ${fixed(hi * k, d)}`;
+  if (hi !== null) return `≤ ${fixed(hi * k, d)}`;
+  if (lo !== null) return `≥ ${fixed(lo * k, d)}`;
+  return '—';
+}

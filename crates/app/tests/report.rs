@@ -330,7 +330,15 @@ async fn a_report_prints_the_studies_of_its_scenario() {
     let p = pdf.to_str().expect("utf8");
     assert!(tool(dir.path(), &["qpdf", "--check", p]).contains("No syntax or stream encoding errors"));
     let text = tool(dir.path(), &["pdftotext", "-layout", p, "-"]);
-    let p50 = mc.result.vehicles[0].delta_v_kmh.as_ref().expect("stats").p50;
+    let dv = mc.result.vehicles[0].delta_v_kmh.as_ref().expect("stats");
+    let p50 = dv.p50;
+    // The percentiles' 95 % intervals as printed: 12 runs bound the median between their 3rd
+    // and 10th values, and leave the 5th percentile open below.
+    let ci = dv.ci95.as_ref().expect("intervals");
+    let mut sorted: Vec<f64> = mc.result.samples.iter().map(|s| s.vehicles[0].delta_v_kmh).collect();
+    sorted.sort_by(f64::total_cmp);
+    assert_eq!((ci.p50, ci.p5[0]), ([Some(sorted[2]), Some(sorted[9])], None));
+    let median_ci = recontour_uncertainty::stats::interval_text(&ci.p50, 1.0, 1);
     let fitted = fit.result.unknowns[0].value;
     assert!((fitted - view.scenario.vehicles[0].velocity.speed_kmh).abs() < 1.0, "fitted {fitted}");
     for needle in [
@@ -339,6 +347,10 @@ async fn a_report_prints_the_studies_of_its_scenario() {
         "speed of the Fiorino".into(),
         "uniform [23, 27]".into(),
         format!("{p50:.1}"),
+        "CI of p95".into(),
+        median_ci,
+        format!("≤ {:.1}", ci.p5[1].expect("bounded above")),
+        "assume no distribution".into(),
         "Distribution of delta-V over the runs".into(),
         "Rest positions of the vehicles' centres of gravity in 12 runs".into(),
         "Backward reconstruction (fit)".into(),

@@ -248,7 +248,11 @@ pub fn montecarlo(r: &recontour_uncertainty::montecarlo::McResult) -> String {
             let _ = writeln!(o, "{:<34} {:>10.3} {:>10.3} {:>10.3}", p.label, s.p5, s.p50, s.p95);
         }
     }
-    let _ = writeln!(o, "\n{:<10} {:<24} {:>10} {:>10} {:>10}", "vehicle", "quantity", "p5", "p50", "p95");
+    let _ = writeln!(
+        o,
+        "\n{:<10} {:<24} {:>10} {:>10} {:>10} {:>17} {:>17} {:>17}",
+        "vehicle", "quantity", "p5", "p50", "p95", "95 % CI of p5", "of p50", "of p95"
+    );
     for v in &r.vehicles {
         let rows: [(&str, &Option<Stats>); 6] = [
             ("delta-V km/h", &v.delta_v_kmh),
@@ -261,26 +265,58 @@ pub fn montecarlo(r: &recontour_uncertainty::montecarlo::McResult) -> String {
         for (name, s) in rows {
             if let Some(s) = s {
                 let k = if name == "Ed kJ" { 1e-3 } else { 1.0 };
-                let _ =
-                    writeln!(o, "{:<10} {:<24} {:>10.2} {:>10.2} {:>10.2}", v.id, name, s.p5 * k, s.p50 * k, s.p95 * k);
+                let ci = |iv: Option<[Option<f64>; 2]>| {
+                    iv.map_or("—".to_string(), |iv| recontour_uncertainty::stats::interval_text(&iv, k, 2))
+                };
+                let iv = s.ci95.as_ref();
+                let _ = writeln!(
+                    o,
+                    "{:<10} {:<24} {:>10.2} {:>10.2} {:>10.2} {:>17} {:>17} {:>17}",
+                    v.id,
+                    name,
+                    s.p5 * k,
+                    s.p50 * k,
+                    s.p95 * k,
+                    ci(iv.map(|c| c.p5)),
+                    ci(iv.map(|c| c.p50)),
+                    ci(iv.map(|c| c.p95))
+                );
             }
         }
         if v.not_at_rest > 0 {
             let _ = writeln!(o, "{:<10} still moving at the end of the run in {} samples", v.id, v.not_at_rest);
         }
-        let pct = |f: Option<f64>| f.map_or("not measured".to_string(), |f| format!("{:.1} %", 100.0 * f));
         let _ = writeln!(
             o,
             "{:<10} within the measured rest position: {} · within the measured crush: {}",
             v.id,
-            pct(v.within_rest_fraction),
-            pct(v.within_crush_fraction)
+            fraction(v.within_rest_fraction, v.within_rest_fraction_ci95),
+            fraction(v.within_crush_fraction, v.within_crush_fraction_ci95)
         );
     }
-    if let Some(f) = r.within_all_fraction {
-        let _ = writeln!(o, "\nwithin every measurement: {:.1} % of the completed samples", 100.0 * f);
+    if r.within_all_fraction.is_some() {
+        let _ = writeln!(
+            o,
+            "\nwithin every measurement: {} of the completed samples",
+            fraction(r.within_all_fraction, r.within_all_fraction_ci95)
+        );
     }
+    let _ = writeln!(
+        o,
+        "\n95 % CI: where the percentile of all possible runs lies, with at least 95 % confidence, from these \
+         samples' order statistics\n(no distribution assumed; the sampling error only, not the model's); \
+         ≤ or ≥ where too few samples bound the other side. Fractions: exact (Clopper–Pearson) intervals."
+    );
     o
+}
+
+/// A fraction of samples as a percentage with its 95 % interval.
+fn fraction(f: Option<f64>, ci: Option<[f64; 2]>) -> String {
+    match (f, ci) {
+        (None, _) => "not measured".to_string(),
+        (Some(f), None) => format!("{:.1} %", 100.0 * f),
+        (Some(f), Some([lo, hi])) => format!("{:.1} % (95 % CI {:.1}–{:.1} %)", 100.0 * f, 100.0 * lo, 100.0 * hi),
+    }
 }
 
 /// The fitted unknowns, the residuals and the sensitivities.

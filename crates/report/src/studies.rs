@@ -4,6 +4,7 @@
 use recontour_uncertainty::distribution::Distribution;
 use recontour_uncertainty::fit::FitResult;
 use recontour_uncertainty::montecarlo::McResult;
+use recontour_uncertainty::stats::{PercentileIntervals, interval_text};
 
 use crate::figures::{Key, Shape, color, plan, plot};
 use crate::layout::{Align, Col, Layout};
@@ -122,12 +123,18 @@ fn montecarlo(l: &mut Layout, uuid: &str, created: &str, r: &McResult, measured:
             ("rest heading (deg)", &v.rest_heading_deg, 1.0, 1),
         ] {
             if let Some(st) = st {
+                let ci = |pick: fn(&PercentileIntervals) -> [Option<f64>; 2]| {
+                    st.ci95.as_ref().map_or("—".into(), |c| interval_text(&pick(c), k, d))
+                };
                 rows.push(vec![
                     v.id.clone(),
                     name.into(),
                     f(st.p5 * k, d),
                     f(st.p50 * k, d),
                     f(st.p95 * k, d),
+                    ci(|c| c.p5),
+                    ci(|c| c.p50),
+                    ci(|c| c.p95),
                     st.n.to_string(),
                 ]);
             }
@@ -135,29 +142,47 @@ fn montecarlo(l: &mut Layout, uuid: &str, created: &str, r: &McResult, measured:
     }
     l.table(
         &[
-            col("Vehicle", 1.2, Align::Left),
-            col("Quantity", 2.0, Align::Left),
-            col("p5", 1.0, Align::Right),
-            col("p50", 1.0, Align::Right),
-            col("p95", 1.0, Align::Right),
-            col("Runs", 0.8, Align::Right),
+            col("Vehicle", 1.0, Align::Left),
+            col("Quantity", 1.9, Align::Left),
+            col("p5", 0.8, Align::Right),
+            col("p50", 0.8, Align::Right),
+            col("p95", 0.8, Align::Right),
+            col("CI of p5", 1.45, Align::Right),
+            col("CI of p50", 1.45, Align::Right),
+            col("CI of p95", 1.45, Align::Right),
+            col("Runs", 0.75, Align::Right),
         ],
         &rows,
     );
+    l.para(
+        "The confidence intervals (CI, 95 %) say how far each percentile of these runs can be from the percentile of all \
+         possible runs with these input distributions: the percentile lies within its interval with at least 95 % \
+         confidence. They come from the runs' order statistics and assume no distribution; they are the sampling \
+         error alone, not the model's. A bound written ≤ or ≥ has its other side open: too few runs to bound it. \
+         The fractions of runs within the measurements carry exact (Clopper–Pearson) 95 % intervals.",
+    );
     let a = r.spec.acceptance.as_ref();
     let tol = |v: Option<f64>| v.map_or("—".into(), |v| v.to_string());
-    let pct = |x: Option<f64>| x.map_or(String::new(), |x| format!("{:.1} %", 100.0 * x));
+    let pct = |x: Option<f64>, ci: Option<[f64; 2]>| match (x, ci) {
+        (Some(x), Some([lo, hi])) => format!("{:.1} % (95 % CI {:.1}–{:.1} %)", 100.0 * x, 100.0 * lo, 100.0 * hi),
+        (Some(x), None) => format!("{:.1} %", 100.0 * x),
+        (None, _) => String::new(),
+    };
     for v in &r.vehicles {
         let rest = v.within_rest_fraction.map_or("no rest position was measured".into(), |x| {
             format!(
                 "within the measured rest position (distance ≤ {} m, heading ≤ {}°) in {} of the completed runs",
                 tol(a.and_then(|a| a.rest_distance_m)),
                 tol(a.and_then(|a| a.rest_heading_deg)),
-                pct(Some(x))
+                pct(Some(x), v.within_rest_fraction_ci95)
             )
         });
         let crush = v.within_crush_fraction.map_or("no crush was measured".into(), |x| {
-            format!("within the measured crush (RMS ≤ {} m) in {}", tol(a.and_then(|a| a.crush_rms_m)), pct(Some(x)))
+            format!(
+                "within the measured crush (RMS ≤ {} m) in {}",
+                tol(a.and_then(|a| a.crush_rms_m)),
+                pct(Some(x), v.within_crush_fraction_ci95)
+            )
         });
         let moving = if v.not_at_rest > 0 {
             format!("; still moving at the end of {} runs", v.not_at_rest)
@@ -166,8 +191,11 @@ fn montecarlo(l: &mut Layout, uuid: &str, created: &str, r: &McResult, measured:
         };
         l.para(&format!("{}: {rest}; {crush}{moving}.", v.id));
     }
-    if let Some(x) = r.within_all_fraction {
-        l.para(&format!("Runs within every measurement of every vehicle: {:.1} %.", 100.0 * x));
+    if r.within_all_fraction.is_some() {
+        l.para(&format!(
+            "Runs within every measurement of every vehicle: {}.",
+            pct(r.within_all_fraction, r.within_all_fraction_ci95)
+        ));
     }
     // Histograms of delta-V as step lines, one per vehicle, on one axis.
     let series: Vec<(String, Vec<f64>, Vec<f64>)> = r

@@ -13,7 +13,7 @@ use recontour_engine::result::{EngineInfo, Rest, SimResult};
 use serde::{Deserialize, Serialize};
 
 use crate::distribution::Distribution;
-use crate::stats::{DEFAULT_BINS, Stats, summarise};
+use crate::stats::{DEFAULT_BINS, Stats, proportion_interval, summarise};
 use crate::{Counter, Monitor, Result, RunFailure, StudyError, Template, measure};
 
 pub const SPEC_FORMAT: &str = "recontour-montecarlo/1";
@@ -87,6 +87,11 @@ pub struct McResult {
     /// Fraction of completed samples within every measurement of every vehicle; `null` when the
     /// scenario has no measurements.
     pub within_all_fraction: Option<f64>,
+    /// Exact (Clopper–Pearson) 95 % interval of `within_all_fraction` as a probability
+    /// ([`crate::stats::proportion_interval`]); absent in results written before it was added.
+    #[serde(default)]
+    #[cfg_attr(feature = "ts", ts(optional = nullable))]
+    pub within_all_fraction_ci95: Option<[f64; 2]>,
     pub samples: Vec<Sample>,
 }
 
@@ -117,6 +122,13 @@ pub struct VehicleSummary {
     /// Fraction of completed samples within the measured rest position (`null`: none measured).
     pub within_rest_fraction: Option<f64>,
     pub within_crush_fraction: Option<f64>,
+    /// Exact 95 % intervals of the two fractions as probabilities, as `within_all_fraction_ci95`.
+    #[serde(default)]
+    #[cfg_attr(feature = "ts", ts(optional = nullable))]
+    pub within_rest_fraction_ci95: Option<[f64; 2]>,
+    #[serde(default)]
+    #[cfg_attr(feature = "ts", ts(optional = nullable))]
+    pub within_crush_fraction_ci95: Option<[f64; 2]>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -305,6 +317,8 @@ fn summarise_samples(scenario: &Scenario, prep: Prepared, samples: Vec<Sample>, 
     let bins = prep.spec.histogram_bins.unwrap_or(DEFAULT_BINS);
     let ok: Vec<&Sample> = samples.iter().filter(|s| s.error.is_none()).collect();
     let fraction = |hits: usize, of: usize| if of == 0 { 0.0 } else { hits as f64 / of as f64 };
+    // Hits of the completed samples, where any sample was judged.
+    let hits = |flags: &[bool]| (!flags.is_empty()).then(|| flags.iter().filter(|&&b| b).count());
     let parameters = prep
         .spec
         .parameters
@@ -328,10 +342,10 @@ fn summarise_samples(scenario: &Scenario, prep: Prepared, samples: Vec<Sample>, 
             let rests: Vec<&Rest> = ok.iter().filter_map(|s| s.vehicles.get(j)?.rest.as_ref()).collect();
             let reference = rests.first().map(|r| r.heading_deg).unwrap_or(0.0);
             let headings: Vec<f64> = rests.iter().map(|r| unwrap_deg(r.heading_deg, reference)).collect();
-            let count = |f: &dyn Fn(&SampleVehicle) -> Option<bool>| -> Option<f64> {
-                let flags: Vec<bool> = ok.iter().filter_map(|s| s.vehicles.get(j).and_then(f)).collect();
-                (!flags.is_empty()).then(|| fraction(flags.iter().filter(|&&b| b).count(), ok.len()))
+            let count = |f: &dyn Fn(&SampleVehicle) -> Option<bool>| -> Option<usize> {
+                hits(&ok.iter().filter_map(|s| s.vehicles.get(j).and_then(f)).collect::<Vec<_>>())
             };
+            let (rest_hits, crush_hits) = (count(&|v| v.within_rest), count(&|v| v.within_crush));
             VehicleSummary {
                 id: sv.id.clone(),
                 delta_v_kmh: summarise(&of(&|v| Some(v.delta_v_kmh)), bins),
@@ -341,13 +355,15 @@ fn summarise_samples(scenario: &Scenario, prep: Prepared, samples: Vec<Sample>, 
                 rest_y_m: summarise(&rests.iter().map(|r| r.y_m).collect::<Vec<_>>(), bins),
                 rest_heading_deg: summarise(&headings, bins),
                 not_at_rest: ok.len() - rests.len(),
-                within_rest_fraction: count(&|v| v.within_rest),
-                within_crush_fraction: count(&|v| v.within_crush),
+                within_rest_fraction: rest_hits.map(|h| fraction(h, ok.len())),
+                within_crush_fraction: crush_hits.map(|h| fraction(h, ok.len())),
+                within_rest_fraction_ci95: rest_hits.and_then(|h| proportion_interval(h, ok.len())),
+                within_crush_fraction_ci95: crush_hits.and_then(|h| proportion_interval(h, ok.len())),
             }
         })
         .collect();
     let judged: Vec<bool> = ok.iter().filter_map(|s| s.within_all).collect();
-    let within_all_fraction = (!judged.is_empty()).then(|| fraction(judged.iter().filter(|&&b| b).count(), ok.len()));
+    let all_hits = hits(&judged);
     McResult {
         format: RESULT_FORMAT.into(),
         engine: EngineInfo { name: "recontour-engine".into(), version: recontour_engine::VERSION.into() },
@@ -361,7 +377,8 @@ fn summarise_samples(scenario: &Scenario, prep: Prepared, samples: Vec<Sample>, 
         percentile_method: "linear between order statistics (Hyndman-Fan type 7)".into(),
         parameters,
         vehicles,
-        within_all_fraction,
+        within_all_fraction: all_hits.map(|h| fraction(h, ok.len())),
+        within_all_fraction_ci95: all_hits.and_then(|h| proportion_interval(h, ok.len())),
         samples,
     }
 }

@@ -72,10 +72,18 @@ fn zero_width_distributions_reproduce_the_single_run_exactly() {
         ] {
             let st = stats.as_ref().expect("summarised");
             assert_eq!([st.p5, st.p50, st.p95, st.min, st.max], [exact; 5], "vehicle {}", v.id);
+            // Six samples bound the median (ranks 1 and 6: P(B = 0) = P(B = 6) = 1/64 < 2.5 %)
+            // but neither tail percentile on its outer side.
+            let ci = st.ci95.as_ref().expect("intervals");
+            assert_eq!((ci.p5, ci.p50, ci.p95), ([None, Some(exact)], [Some(exact); 2], [Some(exact), None]));
         }
         assert_eq!(mv.within_rest_fraction, Some(1.0));
+        // All 6 within: the exact interval is [0.025^(1/6), 1].
+        let [lo, hi] = mv.within_rest_fraction_ci95.expect("interval");
+        assert!((lo - 0.025f64.powf(1.0 / 6.0)).abs() < 1e-9 && hi == 1.0, "{lo} {hi}");
     }
     assert_eq!(mc.within_all_fraction, Some(1.0));
+    assert_eq!(mc.within_all_fraction_ci95, mc.vehicles[0].within_rest_fraction_ci95);
     for sample in &mc.samples {
         assert_eq!(sample.inputs, vec![50.0, 40.0, 0.8, mc.parameters[3].nominal]);
         assert_eq!(sample.vehicles[0].rest, one.vehicles[0].rest);
@@ -104,6 +112,7 @@ fn the_same_seed_gives_the_same_result_on_any_number_of_threads() {
     }
     assert_eq!(one.parameters[2].stats.as_ref().map(|s| s.n), Some(12));
     assert_eq!(one.within_all_fraction, None, "nothing measured, nothing to be within");
+    assert_eq!(one.within_all_fraction_ci95, None);
 }
 
 #[test]

@@ -29,4 +29,9 @@ failed: number, parameters: Array<ParameterSummary>, vehicles: Array<VehicleSumm
  * Fraction of completed samples within every measurement of every vehicle; `null` when the
  * scenario has no measurements.
  */
-within_all_fraction: number | null, samples: Array<Sample>, };
+within_all_fraction: number | null, 
+/**
+ * Exact (Clopper–Pearson) 95 % interval of `within_all_fraction` as a probability
+ * ([`crate::stats::proportion_interval`]); absent in results written before it was added.
+ */
+within_all_fraction_ci95?: [number, number] | null, samples: Array<Sample>, };

@@ -17,4 +17,8 @@ not_at_rest: number,
 /**
  * Fraction of completed samples within the measured rest position (`null`: none measured).
  */
-within_rest_fraction: number | null, within_crush_fraction: number | null, };
+within_rest_fraction: number | null, within_crush_fraction: number | null, 
+/**
+ * Exact 95 % intervals of the two fractions as probabilities, as `within_all_fraction_ci95`.
+ */
+within_rest_fraction_ci95?: [number, number] | null, within_crush_fraction_ci95?: [number, number] | null, };
