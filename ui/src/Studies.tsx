@@ -231,11 +231,11 @@ function McView({ r, measured }: { r: McResult; measured: (Pt | null)[] }) {
               <th>p5</th>
               <th>p50</th>
               <th>p95</th>
-              <th title="95 % confidence intervals of the percentiles from these runs' order statistics: the sampling error alone, no distribution assumed; ≤ or ≥ where too few runs bound the other side">
-                95 % CI of p5
+              <th title="95 % confidence intervals (CI) of the percentiles from these runs' order statistics: the sampling error alone, no distribution assumed; ≤ or ≥ where too few runs bound the other side">
+                CI of p5
               </th>
-              <th>of p50</th>
-              <th>of p95</th>
+              <th>CI of p50</th>
+              <th>CI of p95</th>
             </tr>
           </thead>
           <tbody>
@@ -279,6 +279,10 @@ function McView({ r, measured }: { r: McResult; measured: (Pt | null)[] }) {
           </li>
         ))}
         {r.within_all_fraction !== null && <li>within every measurement: {pct(r.within_all_fraction, r.within_all_fraction_ci95)}</li>}
+        <li>
+          CI: 95 % confidence intervals of the percentiles of all possible runs, from these runs' order statistics (the sampling error
+          alone, no distribution assumed); ≤ or ≥ where too few runs bound the other side
+        </li>
       </ul>
     </div>
   );
