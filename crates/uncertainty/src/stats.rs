@@ -4,12 +4,14 @@
 //! of R, NumPy and spreadsheets), so an expert can recompute them from the samples with any tool.
 //! Sums run in sample order, so a summary depends only on the samples, not on how they were run.
 //!
-//! How far a percentile of the samples can be from the percentile of every possible run is said by
-//! a confidence interval that assumes nothing about the distribution: the number of samples below
-//! the population's `q`-quantile is binomial `(n, q)`, so the order statistics `X_(l)` and `X_(u)`
+//! How far a percentile of the samples can be from the percentile over all the runs the inputs'
+//! distributions can give (of the runs that complete; for rest positions, of those that stop) is
+//! said by a confidence interval that assumes nothing about the distribution: the number of
+//! samples below the population's `q`-quantile is binomial `(n, q)` (for a continuous quantity;
+//! with ties the interval is only more conservative), so the order statistics `X_(l)` and `X_(u)`
 //! with `P(B < l) <= 2.5 %` and `P(B >= u) <= 2.5 %` enclose it with at least 95 % probability
 //! (the classical order-statistic interval, e.g. Conover, *Practical Nonparametric Statistics*,
-//! 3rd ed., §3.2; Hahn & Meeker, *Statistical Intervals*, §5.2). With too few samples a side has
+//! 3rd ed., §3.2; Hahn & Meeker, *Statistical Intervals*, ch. 5). With too few samples a side has
 //! no such rank and is left open: 40 samples cannot bound a 95th percentile from above (the
 //! largest of 40 is below it with probability `0.95^40`, 13 %). A fraction of samples with a
 //! property gets the exact (Clopper–Pearson) binomial interval. Both are of the sampling alone:
@@ -219,7 +221,7 @@ mod tests {
     }
 
     /// The ranks against exact binomial sums (rational arithmetic, Python's `math.comb`): the
-    /// median of 20 and of 100 samples as in the published tables (Conover, table A3: `X_(6)` to
+    /// median of 20 and of 100 samples as in the published tables of median intervals (`X_(6)` to
     /// `X_(15)`, `X_(40)` to `X_(61)`), and the tails of 1,000 and of 40 samples.
     #[test]
     fn the_ranks_are_the_binomial_ones() {
