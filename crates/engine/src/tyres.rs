@@ -96,11 +96,16 @@ pub fn wheels(
 /// be a slope of `2 f / eps`, which the derivative leaves out (the jump is a step, not a damper).
 fn wheel_force(w: &Wheel, mu: f64, impacted: bool, c: f64, s: f64, v: V2) -> (V2, Matrix2<f64>) {
     let speed = v.norm();
-    if speed == 0.0 {
-        return (V2::zeros(), Matrix2::zeros());
-    }
     let limit = mu * w.normal_load_n;
     let locked = w.locked || (w.locked_after_impact && impacted);
+    if speed == 0.0 {
+        // No force. A locked wheel's regularised force, `-limit v / v_reg`, is linear in `v`
+        // there, so its slope is that of any patch speed below `v_reg`; a rolling wheel's,
+        // `f(v / |v|) |v| / v_reg`, has a slope that depends on the direction `v` comes from,
+        // and none at zero.
+        let slope = if locked { -Matrix2::identity() * (limit / SLIP_REGULARISATION_MPS) } else { Matrix2::zeros() };
+        return (V2::zeros(), slope);
+    }
     let unit = v / speed;
     let (f, slope) = if locked {
         // -limit v / |v|, whose derivative is -limit (I - v vᵀ / |v|²) / |v|.
@@ -436,6 +441,21 @@ mod tests {
         }
         println!("checked rolling {} and locked {}", checked[0], checked[1]);
         assert!(checked.iter().all(|&n| n > 1500));
+    }
+
+    /// A locked wheel's force is linear in the patch velocity below the regularisation speed, so
+    /// its slope at rest is the one next to it (a rolling wheel's has none there, and is zero).
+    #[test]
+    fn a_locked_wheel_at_rest_has_the_slope_next_to_it() {
+        let mut wheel = four(1500.0).remove(0);
+        wheel.locked = true;
+        let (f0, slope0) = wheel_force(&wheel, 0.8, false, 1.0, 0.0, V2::zeros());
+        assert_eq!(f0, V2::zeros());
+        let (_, near) = wheel_force(&wheel, 0.8, false, 1.0, 0.0, V2::new(1e-4, 2e-4));
+        assert!((slope0 - near).norm() < 1e-9 * near.norm(), "{slope0} vs {near}");
+        assert!((slope0[(0, 0)] + 0.8 * wheel.normal_load_n / SLIP_REGULARISATION_MPS).abs() < 1e-9);
+        wheel.locked = false;
+        assert_eq!(wheel_force(&wheel, 0.8, false, 1.0, 0.0, V2::zeros()).1, Matrix2::zeros());
     }
 
     /// A push through the CG uses every wheel's circle to the same fraction, `|F| / (mu m g)`; a
