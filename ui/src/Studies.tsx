@@ -12,9 +12,10 @@ import { shortTime } from './common';
 import { showError } from './errors';
 import { colorOf, PlanView } from './draw';
 import type { Pt } from './geometry';
-import { fitTemplate, fixed, histogramBars, interval, measuredRest, montecarloTemplate, pct, restScatter } from './studies';
+import { fitTemplate, histogramBars, interval, measuredRest, montecarloTemplate, pct, restScatter } from './studies';
 import { type Quantity, quantities } from './specEditor';
 import { ParameterRows, UnknownRows } from './StudySpecs';
+import { decimals } from './units';
 
 /** Runs drawn in the scatter (the statistics use every run), as in the report. */
 const SCATTER_SAMPLES = 2000;
@@ -68,11 +69,11 @@ export function UncertaintyTab({ detail, onChanged }: { detail: CaseDetail; onCh
         }
         const st = await runMontecarlo(number, version.name, version.version, mcSpec, n, sd, setProgress);
         setMc({ r: st.result, measured });
-        setNote(`Study ${st.run.uuid} recorded in the case (${st.run.duration_ms.toFixed(0)} ms).`);
+        setNote(`Study ${st.run.uuid} recorded in the case (${decimals(st.run.duration_ms, 0)} ms).`);
       } else {
         const st = await runFit(number, version.name, version.version, fitSpec, setProgress);
         setFit(st.result);
-        setNote(`Fit ${st.run.uuid} recorded in the case (${st.run.duration_ms.toFixed(0)} ms).`);
+        setNote(`Fit ${st.run.uuid} recorded in the case (${decimals(st.run.duration_ms, 0)} ms).`);
       }
       onChanged();
     } catch (e) {
@@ -188,7 +189,7 @@ export function UncertaintyTab({ detail, onChanged }: { detail: CaseDetail; onCh
                   <td>
                     {r.scenario_name} v{r.scenario_version}
                   </td>
-                  <td class="mono">{(r.duration_ms / 1000).toFixed(1)} s</td>
+                  <td class="mono">{decimals(r.duration_ms / 1000, 1)} s</td>
                   <td>
                     <button type="button" class="small study-open" onClick={() => open(r.uuid)}>
                       Show
@@ -245,9 +246,9 @@ function McView({ r, measured }: { r: McResult; measured: (Pt | null)[] }) {
                 <tr data-vehicle={id} data-quantity={name}>
                   <td>{id}</td>
                   <td>{name}</td>
-                  <td class="mono">{fixed((s as Stats).p5 * k, d)}</td>
-                  <td class="mono p50">{fixed((s as Stats).p50 * k, d)}</td>
-                  <td class="mono">{fixed((s as Stats).p95 * k, d)}</td>
+                  <td class="mono">{decimals((s as Stats).p5 * k, d)}</td>
+                  <td class="mono p50">{decimals((s as Stats).p50 * k, d)}</td>
+                  <td class="mono">{decimals((s as Stats).p95 * k, d)}</td>
                   <td class="mono ci-p5">{interval((s as Stats).ci95?.p5, k, d)}</td>
                   <td class="mono ci-p50">{interval((s as Stats).ci95?.p50, k, d)}</td>
                   <td class="mono ci-p95">{interval((s as Stats).ci95?.p95, k, d)}</td>
@@ -262,7 +263,7 @@ function McView({ r, measured }: { r: McResult; measured: (Pt | null)[] }) {
                 <figure class="study-fig">
                   <HistogramSvg s={v.delta_v_kmh} colour={colorOf(j)} />
                   <figcaption>
-                    delta-V of {v.id}: {v.delta_v_kmh.min.toFixed(1)}–{v.delta_v_kmh.max.toFixed(1)} km/h
+                    delta-V of {v.id}: {decimals(v.delta_v_kmh.min, 1)}–{decimals(v.delta_v_kmh.max, 1)} km/h
                   </figcaption>
                 </figure>
               ),
@@ -303,10 +304,10 @@ function HistogramSvg({ s, colour }: { s: Stats; colour: string }) {
         ))}
         <line x1={0} y1={h} x2={w} y2={h} stroke="#888" />
         <text x={0} y={h + 12} font-size="10">
-          {s.histogram.edges[0].toFixed(1)}
+          {decimals(s.histogram.edges[0], 1)}
         </text>
         <text x={w} y={h + 12} font-size="10" text-anchor="end">
-          {s.histogram.edges[s.histogram.edges.length - 1].toFixed(1)}
+          {decimals(s.histogram.edges[s.histogram.edges.length - 1], 1)}
         </text>
       </g>
     </svg>
@@ -355,7 +356,7 @@ function FitView({ r }: { r: FitResult }) {
     <div class="panel" id="fit-results">
       <div class="panel-head">
         <strong>
-          Backward fit: {r.converged ? 'converged' : 'not converged'} after {r.evaluations} runs, cost {r.cost.toFixed(4)}
+          Backward fit: {r.converged ? 'converged' : 'not converged'} after {r.evaluations} runs, cost {decimals(r.cost, 4)}
         </strong>
         <span class="hint">{r.termination}</span>
       </div>
@@ -373,9 +374,9 @@ function FitView({ r }: { r: FitResult }) {
           {r.unknowns.map((u) => (
             <tr data-path={u.path}>
               <td>{u.label}</td>
-              <td class="mono">{u.start.toFixed(2)}</td>
-              <td class="mono fitted">{u.value.toFixed(2)}</td>
-              <td class="mono">{u.standard_error === null ? '—' : u.standard_error.toFixed(2)}</td>
+              <td class="mono">{decimals(u.start, 2)}</td>
+              <td class="mono fitted">{decimals(u.value, 2)}</td>
+              <td class="mono">{u.standard_error === null ? '—' : decimals(u.standard_error, 2)}</td>
               <td class={u.at_bound ? 'field-error' : ''}>
                 [{u.min}, {u.max}]{u.at_bound ? ' at a bound' : ''}
               </td>
@@ -399,10 +400,10 @@ function FitView({ r }: { r: FitResult }) {
               <td>
                 {x.measurement} ({x.unit}){x.note ? ` — ${x.note}` : ''}
               </td>
-              <td class="mono">{x.measured.toFixed(3)}</td>
-              <td class="mono">{x.computed === null ? '—' : x.computed.toFixed(3)}</td>
-              <td class="mono">{x.sd.toFixed(3)}</td>
-              <td class="mono">{fixed(x.normalised, 2)}</td>
+              <td class="mono">{decimals(x.measured, 3)}</td>
+              <td class="mono">{x.computed === null ? '—' : decimals(x.computed, 3)}</td>
+              <td class="mono">{decimals(x.sd, 3)}</td>
+              <td class="mono">{decimals(x.normalised, 2)}</td>
             </tr>
           ))}
         </tbody>
@@ -427,7 +428,7 @@ function FitView({ r }: { r: FitResult }) {
                 </td>
                 <td class="mono">{i.step > 0 ? `+${i.step}` : i.step}</td>
                 {i.change.map((c) => (
-                  <td class="mono">{c >= 0 ? `+${fixed(c, 2)}` : fixed(c, 2)}</td>
+                  <td class="mono">{c >= 0 ? `+${decimals(c, 2)}` : decimals(c, 2)}</td>
                 ))}
               </tr>
             ))}

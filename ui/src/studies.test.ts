@@ -67,5 +67,7 @@ describe('confidence intervals', () => {
     expect(pct(0.125, [0.071, 0.199])).toBe('12.5 % (95 % CI 7.1–19.9 %)');
     expect(pct(0.125, null)).toBe('12.5 %');
     expect(pct(null)).toBe('—');
+    // As the report prints it (stats::fraction_text): 1 of 16 runs is an exact tie.
+    expect(pct(0.0625, [0.01, 0.155])).toBe('6.2 % (95 % CI 1.0–15.5 %)');
   });
 });

@@ -4,6 +4,7 @@
 import type { Histogram } from './bindings/Histogram';
 import { bounds, type Pt } from './geometry';
 import { newParameter, newUnknown, quantities } from './specEditor';
+import { decimals } from './units';
 
 /** A Monte Carlo spec to start from: each moving vehicle's speed and the road friction, as new rows start. */
 export function montecarloTemplate(s: Parameters<typeof quantities>[0]): string {
@@ -63,16 +64,12 @@ export function restScatter(samples: { vehicles: { rest?: { x_m: number; y_m: nu
   return { dots, circles, extent: pad, dot_m };
 }
 
-/** Fixed decimals without a minus sign on a value that rounds to zero. */
-export function fixed(x: number, d: number) {
-  const t = x.toFixed(d);
-  return /^-0(\.0+)?$/.test(t) ? t.slice(1) : t;
-}
-
+/** A fraction of the runs in per cent, with its interval, as the CLI and the report print it
+ * (`recontour_uncertainty::stats::fraction_text`). */
 export function pct(x: number | null, ci?: [number, number] | null) {
   if (x === null) return '—';
-  const f = `${(100 * x).toFixed(1)} %`;
-  return ci ? `${f} (95 % CI ${(100 * ci[0]).toFixed(1)}–${(100 * ci[1]).toFixed(1)} %)` : f;
+  const p = (x: number) => decimals(100 * x, 1);
+  return ci ? `${p(x)} % (95 % CI ${p(ci[0])}–${p(ci[1])} %)` : `${p(x)} %`;
 }
 
 /** A percentile's 95 % confidence interval as the CLI and the report print it
@@ -80,8 +77,8 @@ export function pct(x: number | null, ci?: [number, number] | null) {
 export function interval(iv: [number | null, number | null] | undefined, k: number, d: number) {
   if (!iv) return '—';
   const [lo, hi] = iv;
-  if (lo !== null && hi !== null) return `${fixed(lo * k, d)} to ${fixed(hi * k, d)}`;
-  if (hi !== null) return `≤ ${fixed(hi * k, d)}`;
-  if (lo !== null) return `≥ ${fixed(lo * k, d)}`;
+  if (lo !== null && hi !== null) return `${decimals(lo * k, d)} to ${decimals(hi * k, d)}`;
+  if (hi !== null) return `≤ ${decimals(hi * k, d)}`;
+  if (lo !== null) return `≥ ${decimals(lo * k, d)}`;
   return '—';
 }

@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { degToRad, fixed1, fmt, inputText, jToKj, kjToJ, kmhToMps, mpsToKmh, parseNumber, radToDeg, wrapDeg } from './units';
+import { decimals, degToRad, fixed1, fmt, inputText, jToKj, kjToJ, kmhToMps, mpsToKmh, parseNumber, radToDeg, wrapDeg } from './units';
 
 const speed = { label: 'Speed', min: 0, max: 300, unit: 'km/h' };
 
@@ -30,11 +30,34 @@ describe('formatting', () => {
     expect(fmt(97000 / 1000, 2, 'kJ')).toBe('97.00 kJ');
     expect(fmt(null, 1, 'm')).toBe('—');
     expect(fmt(NaN, 1)).toBe('—');
-    expect(fixed1(12.25)).toBe('12.3');
+    // An exact tie goes to the even digit, as the CLI and the report print it.
+    expect(fixed1(12.25)).toBe('12.2');
+    expect(fixed1(12.35)).toBe('12.3'); // 12.35 is 12.3499999999999996… as a double
     expect(fixed1(3)).toBe('3.0');
     expect(fixed1(-0.04)).toBe('0.0');
     expect(fmt(-0.0004, 3)).toBe('0.000');
     expect(fixed1(-0.06)).toBe('-0.1');
+  });
+  it('rounds as the CLI and the report do (the cases of stats::tests::numbers_round_as_the_app_rounds_them)', () => {
+    const cases: [number, number, string][] = [
+      [0.25, 1, '0.2'],
+      [0.75, 1, '0.8'],
+      [-0.25, 1, '-0.2'],
+      [6.25, 1, '6.2'],
+      [2.5, 0, '2'],
+      [3.5, 0, '4'],
+      [0.125, 2, '0.12'],
+      [0.05, 1, '0.1'],
+      [1.005, 2, '1.00'],
+      [-0.04, 1, '0.0'],
+      [-0, 2, '0.00'],
+      [12.345678, 3, '12.346'],
+    ];
+    for (const [x, d, t] of cases) expect(decimals(x, d), `${x} to ${d}`).toBe(t);
+    expect(decimals(100 * (25 / 10000), 1)).toBe('0.2');
+    // Just above and below a tie, toFixed's own rounding.
+    expect(decimals(6.250000000000001, 1)).toBe('6.3');
+    expect(decimals(6.249999999999999, 1)).toBe('6.2');
   });
   it('input text drops binary noise', () => {
     expect(inputText(0.1 + 0.2)).toBe('0.3');

@@ -14,11 +14,29 @@ export const radToDeg = (r: number): number => (r * 180) / Math.PI;
 export const jToKj = (j: number): number => j / 1000;
 export const kjToJ = (kj: number): number => kj * 1000;
 
-/** `x` with `digits` decimals and its unit ("15.5 km/h"); an em dash for a missing value. */
+/** `x` with `digits` decimals as the CLI and the report print it (`recontour_uncertainty::stats::fixed`,
+ * Rust's `{:.N}`), so that a number reads the same on screen and on paper: an exact tie goes to the
+ * even digit, where `toFixed` takes it away from zero (25 of 10,000 runs, 0.25 %, read 0.3 % here
+ * and 0.2 % in the report), and a value that rounds to zero has no minus sign ("-0.0" reads as a
+ * direction). */
+export function decimals(x: number, digits: number): string {
+  let s = x.toFixed(digits);
+  // `toFixed(100)` is exact: a double below 1e21 has at most 100 decimals that a tie can sit on
+  // (a tie is a binary fraction with no more bits than decimals, such as 0.25 or 6.125).
+  const exact = Math.abs(x).toFixed(100);
+  const point = exact.indexOf('.');
+  const cut = point + digits + 1;
+  if (exact[cut] === '5' && /^0*$/.test(exact.slice(cut + 1))) {
+    const kept = exact.slice(0, digits === 0 ? point : cut);
+    if (Number(kept[kept.length - 1]) % 2 === 0) s = (x < 0 ? '-' : '') + kept;
+  }
+  return s.replace(/^-(0(\.0+)?)$/, '$1');
+}
+
+/** `x` with `digits` decimals ([`decimals`]) and its unit ("15.5 km/h"); an em dash for a missing value. */
 export function fmt(x: number | null | undefined, digits: number, unit = ''): string {
   if (x === null || x === undefined || !Number.isFinite(x)) return '—';
-  // A value that rounds to zero is shown as 0, not "-0.0".
-  const s = x.toFixed(digits).replace(/^-(0(\.0+)?)$/, '$1');
+  const s = decimals(x, digits);
   return unit ? `${s} ${unit}` : s;
 }
 

@@ -5,6 +5,7 @@ use std::fmt::Write;
 use recontour_engine::crush::CrushResult;
 use recontour_engine::impulse::{ImpulseInput, ImpulseResult};
 use recontour_engine::{Scenario, SimResult};
+use recontour_uncertainty::stats::{fixed, fraction_text, interval_text};
 
 pub fn render(s: &Scenario, r: &SimResult) -> String {
     let mut o = String::new();
@@ -265,18 +266,16 @@ pub fn montecarlo(r: &recontour_uncertainty::montecarlo::McResult) -> String {
         for (name, s) in rows {
             if let Some(s) = s {
                 let k = if name == "Ed kJ" { 1e-3 } else { 1.0 };
-                let ci = |iv: Option<[Option<f64>; 2]>| {
-                    iv.map_or("—".to_string(), |iv| recontour_uncertainty::stats::interval_text(&iv, k, 2))
-                };
+                let ci = |iv: Option<[Option<f64>; 2]>| iv.map_or("—".to_string(), |iv| interval_text(&iv, k, 2));
                 let iv = s.ci95.as_ref();
                 let _ = writeln!(
                     o,
-                    "{:<10} {:<24} {:>10.2} {:>10.2} {:>10.2} {:>17} {:>17} {:>17}",
+                    "{:<10} {:<24} {:>10} {:>10} {:>10} {:>17} {:>17} {:>17}",
                     v.id,
                     name,
-                    s.p5 * k,
-                    s.p50 * k,
-                    s.p95 * k,
+                    fixed(s.p5 * k, 2),
+                    fixed(s.p50 * k, 2),
+                    fixed(s.p95 * k, 2),
                     ci(iv.map(|c| c.p5)),
                     ci(iv.map(|c| c.p50)),
                     ci(iv.map(|c| c.p95))
@@ -312,11 +311,7 @@ pub fn montecarlo(r: &recontour_uncertainty::montecarlo::McResult) -> String {
 
 /// A fraction of samples as a percentage with its 95 % interval.
 fn fraction(f: Option<f64>, ci: Option<[f64; 2]>) -> String {
-    match (f, ci) {
-        (None, _) => "not measured".to_string(),
-        (Some(f), None) => format!("{:.1} %", 100.0 * f),
-        (Some(f), Some([lo, hi])) => format!("{:.1} % (95 % CI {:.1}–{:.1} %)", 100.0 * f, 100.0 * lo, 100.0 * hi),
-    }
+    f.map_or("not measured".to_string(), |f| fraction_text(f, ci))
 }
 
 /// The fitted unknowns, the residuals and the sensitivities.

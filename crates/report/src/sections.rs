@@ -9,13 +9,9 @@ use crate::ReportInput;
 use crate::figures::{Key, Shape, color, plan, plot};
 use crate::layout::{Align, Col, Layout, MARGIN, TocEntry, rgb, text_ops};
 
+/// `v` with `d` decimals as every number of the report is printed ([`recontour_uncertainty::stats::fixed`]).
 pub(crate) fn f(v: f64, d: usize) -> String {
-    let s = format!("{v:.d$}");
-    if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
-        s.trim_start_matches('-').to_string()
-    } else {
-        s
-    }
+    recontour_uncertainty::stats::fixed(v, d)
 }
 
 fn opt(v: Option<f64>, d: usize) -> String {

@@ -4,7 +4,7 @@
 use recontour_uncertainty::distribution::Distribution;
 use recontour_uncertainty::fit::FitResult;
 use recontour_uncertainty::montecarlo::McResult;
-use recontour_uncertainty::stats::{PercentileIntervals, interval_text};
+use recontour_uncertainty::stats::{PercentileIntervals, fraction_text, interval_text};
 
 use crate::figures::{Key, Shape, color, plan, plot};
 use crate::layout::{Align, Col, Layout};
@@ -163,11 +163,7 @@ fn montecarlo(l: &mut Layout, uuid: &str, created: &str, r: &McResult, measured:
     );
     let a = r.spec.acceptance.as_ref();
     let tol = |v: Option<f64>| v.map_or("—".into(), |v| v.to_string());
-    let pct = |x: Option<f64>, ci: Option<[f64; 2]>| match (x, ci) {
-        (Some(x), Some([lo, hi])) => format!("{:.1} % (95 % CI {:.1}–{:.1} %)", 100.0 * x, 100.0 * lo, 100.0 * hi),
-        (Some(x), None) => format!("{:.1} %", 100.0 * x),
-        (None, _) => String::new(),
-    };
+    let pct = |x: Option<f64>, ci: Option<[f64; 2]>| x.map_or(String::new(), |x| fraction_text(x, ci));
     for v in &r.vehicles {
         let rest = v.within_rest_fraction.map_or("no rest position was measured".into(), |x| {
             format!(

@@ -105,24 +105,39 @@ pub fn proportion_interval(hits: usize, n: usize) -> Option<[f64; 2]> {
     Some([low, high])
 }
 
-/// An interval as text, `lo to hi`, each side scaled by `k` with `d` decimals (a side that rounds
-/// to zero without a minus sign); an open side reads `≤ hi` or `≥ lo`, both open `—`. The CLI,
-/// the report and the app print it so. (`to`, not a dash: a dash between negative numbers reads
-/// as a minus.)
+/// `x` with `d` decimals, as Rust rounds them (an exact tie to the even digit), without a minus
+/// sign on a value that rounds to zero ("-0.0" reads as a direction). The CLI's study summary,
+/// the report and the app (`decimals` in `ui/src/units.ts`) print numbers so, so that the same
+/// number reads the same in all three.
+pub fn fixed(x: f64, d: usize) -> String {
+    let t = format!("{x:.d$}");
+    match t.strip_prefix('-') {
+        Some(abs) if abs.chars().all(|c| c == '0' || c == '.') => abs.to_string(),
+        _ => t,
+    }
+}
+
+/// An interval as text, `lo to hi`, each side scaled by `k` with `d` decimals ([`fixed`]); an
+/// open side reads `≤ hi` or `≥ lo`, both open `—`. The CLI, the report and the app print it so.
+/// (`to`, not a dash: a dash between negative numbers reads as a minus.)
 pub fn interval_text(iv: &[Option<f64>; 2], k: f64, d: usize) -> String {
-    let side = |x: f64| {
-        let t = format!("{:.d$}", x * k);
-        if t.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
-            t.trim_start_matches('-').to_string()
-        } else {
-            t
-        }
-    };
+    let side = |x: f64| fixed(x * k, d);
     match *iv {
         [Some(lo), Some(hi)] => format!("{} to {}", side(lo), side(hi)),
         [None, Some(hi)] => format!("≤ {}", side(hi)),
         [Some(lo), None] => format!("≥ {}", side(lo)),
         [None, None] => "—".to_string(),
+    }
+}
+
+/// A fraction of the runs as a percentage with one decimal, and its confidence interval if there
+/// is one: `12.5 % (95 % CI 9.8–15.7 %)` (a dash: both sides are at least zero). The CLI, the
+/// report and the app (`pct` in `ui/src/studies.ts`) print it so.
+pub fn fraction_text(x: f64, ci: Option<[f64; 2]>) -> String {
+    let p = |x: f64| fixed(100.0 * x, 1);
+    match ci {
+        Some([lo, hi]) => format!("{} % (95 % CI {}–{} %)", p(x), p(lo), p(hi)),
+        None => format!("{} %", p(x)),
     }
 }
 
@@ -285,5 +300,31 @@ mod tests {
         assert_eq!(interval_text(&[None, Some(2000.0)], 1e-3, 1), "≤ 2.0");
         assert_eq!(interval_text(&[Some(5.0), None], 1.0, 0), "≥ 5");
         assert_eq!(interval_text(&[None, None], 1.0, 0), "—");
+    }
+
+    /// The cases the app's `decimals` (ui/src/units.ts) is tested against: exact ties go to the
+    /// even digit (0.25 % of 10,000 runs, 25 of them, is 0.2 %), a value above a tie up, a
+    /// value that rounds to zero has no minus.
+    #[test]
+    fn numbers_round_as_the_app_rounds_them() {
+        for (x, d, t) in [
+            (0.25, 1, "0.2"),
+            (0.75, 1, "0.8"),
+            (-0.25, 1, "-0.2"),
+            (6.25, 1, "6.2"),
+            (2.5, 0, "2"),
+            (3.5, 0, "4"),
+            (0.125, 2, "0.12"),
+            (0.05, 1, "0.1"),
+            (1.005, 2, "1.00"),
+            (-0.04, 1, "0.0"),
+            (-0.0, 2, "0.00"),
+            (12.345678, 3, "12.346"),
+        ] {
+            assert_eq!(fixed(x, d), t, "{x} to {d} decimals");
+        }
+        assert_eq!(fixed(100.0 * (25.0 / 10_000.0), 1), "0.2");
+        assert_eq!(fraction_text(0.0625, Some([0.01, 0.155])), "6.2 % (95 % CI 1.0–15.5 %)");
+        assert_eq!(fraction_text(1.0, None), "100.0 %");
     }
 }
