@@ -170,22 +170,11 @@ pub fn kick(
     (mass_kg, inertia_kgm2): (f64, f64),
     h: f64,
 ) -> (V2, f64) {
-    use nalgebra::{Matrix2x3, Matrix3, Vector3};
+    use nalgebra::{Matrix3, Vector3};
     if mu <= 0.0 {
         return (V2::zeros(), 0.0);
     }
-    let (c, s) = (heading.cos(), heading.sin());
-    let mut force = Vector3::zeros();
-    let mut stiffness = Matrix3::zeros();
-    for w in wheels {
-        let r = rotate(w.position, c, s);
-        let v = vel + perp(r) * omega;
-        let (f, slope) = wheel_force(w, mu, impacted, c, s, v);
-        // The patch velocity's part of (v, ω), and the force's part of (F, M): `lever` and its transpose.
-        let lever = Matrix2x3::new(1.0, 0.0, -r.y, 0.0, 1.0, r.x);
-        force += lever.transpose() * f;
-        stiffness += lever.transpose() * slope * lever;
-    }
+    let (force, stiffness) = load_and_stiffness(wheels, mu, impacted, heading, (vel, omega));
     if force == Vector3::zeros() {
         return (V2::zeros(), 0.0);
     }
@@ -197,6 +186,32 @@ pub fn kick(
         .filter(|d| d.iter().all(|x| x.is_finite()))
         .unwrap_or(explicit);
     (V2::new(dw.x, dw.y), dw.z)
+}
+
+/// The wheels' force and moment about the CG, `F = (F_x, F_y, M)` (world axes), at the velocity
+/// and yaw rate `w = (v, ω)`, and `K = ∂F/∂w`: each wheel's force derivative ([`wheel_force`])
+/// carried through its patch velocity `v + ω perp(r)`, `K = Σ Lᵀ (∂f/∂v_patch) L` with the lever
+/// `L = ∂v_patch/∂w`, whose transpose also turns the wheel's force into `(F, M)`.
+fn load_and_stiffness(
+    wheels: &[Wheel],
+    mu: f64,
+    impacted: bool,
+    heading: f64,
+    (vel, omega): (V2, f64),
+) -> (nalgebra::Vector3<f64>, nalgebra::Matrix3<f64>) {
+    use nalgebra::{Matrix2x3, Matrix3, Vector3};
+    let (c, s) = (heading.cos(), heading.sin());
+    let mut force = Vector3::zeros();
+    let mut stiffness = Matrix3::zeros();
+    for w in wheels {
+        let r = rotate(w.position, c, s);
+        let v = vel + perp(r) * omega;
+        let (f, slope) = wheel_force(w, mu, impacted, c, s, v);
+        let lever = Matrix2x3::new(1.0, 0.0, -r.y, 0.0, 1.0, r.x);
+        force += lever.transpose() * f;
+        stiffness += lever.transpose() * slope * lever;
+    }
+    (force, stiffness)
 }
 
 /// Whether the wheels of a vehicle at `heading` hold a contact force `force` (world axes) and
@@ -321,6 +336,84 @@ mod tests {
         out
     }
 
+    /// Whether a wheel's force has a kink within `eps` of the patch velocity `v` (heading cosine
+    /// `c`, sine `s`): the regularisation speed, a rolling wheel's longitudinal jump at zero
+    /// rolling speed, or the friction circle (within 1e-4 of it). A difference across one is not
+    /// a slope.
+    fn near_a_kink(wheel: &Wheel, mu: f64, c: f64, s: f64, v: V2, eps: f64) -> bool {
+        let el = rotate(wheel.steer_dir, c, s);
+        let limit = mu * wheel.normal_load_n;
+        // The rolling force before the friction circle limits it.
+        let (vl, vt) = (v.dot(&el), v.dot(&perp(el)));
+        let n = wheel.normal_load_n;
+        let unlimited = V2::new(
+            wheel.brake * limit + ROLLING_RESISTANCE * n,
+            CORNERING_COEFFICIENT_PER_RAD * n * vt.atan2(vl.abs()),
+        )
+        .norm();
+        (v.norm() - SLIP_REGULARISATION_MPS).abs() < eps
+            || (!wheel.locked && (vl.abs() < eps || (unlimited - limit).abs() < 1e-4 * limit))
+    }
+
+    /// The kick's `K` is the slope of the wheels' force and moment in `(v, ω)`, and its `F` the
+    /// sum of the wheels' forces and their moments about the CG taken here on their own: on a car
+    /// with a locked rear wheel, a braked one, steered front wheels, over random velocities and
+    /// yaw rates (central differences, away from each wheel's kinks).
+    #[test]
+    fn the_kicks_stiffness_is_the_slope_of_the_wheels_force_and_moment() {
+        let mut car = four(1400.0);
+        car[0].steer_dir = V2::new(0.2f64.cos(), 0.2f64.sin());
+        car[1].steer_dir = car[0].steer_dir;
+        car[2].brake = 0.4;
+        car[3].locked = true;
+        let mut seed = 987654321u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut checked = 0;
+        for _ in 0..3000 {
+            let heading = 6.3 * next();
+            let speed = 0.05 * (600f64).powf(next());
+            let angle = 6.3 * next();
+            let vel = V2::new(angle.cos(), angle.sin()) * speed;
+            let omega = (2.0 * next() - 1.0) * 2.0 * speed.min(1.0);
+            let (c, s) = (heading.cos(), heading.sin());
+            let eps = 1e-6 * speed.max(1e-3);
+            // Each wheel's patch velocity moves by at most |dv| + |dω| |r| under a difference.
+            let reach = 4.0 * eps * (1.0 + 2.0);
+            if car.iter().any(|w| near_a_kink(w, 0.8, c, s, vel + perp(rotate(w.position, c, s)) * omega, reach)) {
+                continue;
+            }
+            let (f, k) = load_and_stiffness(&car, 0.8, false, heading, (vel, omega));
+            let l = load(&car, 0.8, heading, vel, omega, false);
+            let scale = l.force.norm() + l.moment.abs();
+            assert!((f.x - l.force.x).abs() + (f.y - l.force.y).abs() + (f.z - l.moment).abs() < 1e-9 * scale);
+            for col in 0..3 {
+                let at = |sign: f64| {
+                    let mut w = [vel.x, vel.y, omega];
+                    w[col] += sign * eps;
+                    let l = load(&car, 0.8, heading, V2::new(w[0], w[1]), w[2], false);
+                    [l.force.x, l.force.y, l.moment]
+                };
+                let (p, m) = (at(1.0), at(-1.0));
+                for row in 0..3 {
+                    let diff = (p[row] - m[row]) / (2.0 * eps);
+                    // Slopes are of the order of force over speed in both regimes.
+                    let tol = 1e-5 * scale / speed + 1e-6;
+                    assert!(
+                        (diff - k[(row, col)]).abs() < tol,
+                        "v {vel:?} omega {omega}: K[{row},{col}] = {} against {diff}",
+                        k[(row, col)]
+                    );
+                }
+            }
+            checked += 1;
+        }
+        println!("checked {checked}");
+        assert!(checked > 1500, "only {checked} states away from the kinks");
+    }
+
     fn four(mass: f64) -> Vec<Wheel> {
         wheels(mass, 9.81, 1.2, 2.7, 1.5, 1.5, &[])
     }
@@ -413,19 +506,7 @@ mod tests {
             let angle = 6.3 * next();
             let v = V2::new(angle.cos(), angle.sin()) * speed;
             let eps = 1e-6 * speed;
-            let el = rotate(wheel.steer_dir, c, s);
-            let limit = 0.8 * wheel.normal_load_n;
-            // The rolling force before the friction circle limits it.
-            let (vl, vt) = (v.dot(&el), v.dot(&perp(el)));
-            let n = wheel.normal_load_n;
-            let unlimited = V2::new(
-                wheel.brake * limit + ROLLING_RESISTANCE * n,
-                CORNERING_COEFFICIENT_PER_RAD * n * vt.atan2(vl.abs()),
-            )
-            .norm();
-            let edge = (speed - SLIP_REGULARISATION_MPS).abs() < 4.0 * eps
-                || (!wheel.locked && (vl.abs() < 4.0 * eps || (unlimited - limit).abs() < 1e-4 * limit));
-            if edge {
+            if near_a_kink(&wheel, 0.8, c, s, v, 4.0 * eps) {
                 continue;
             }
             let (f, slope) = wheel_force(&wheel, 0.8, false, c, s, v);
