@@ -232,6 +232,36 @@ fn a_hand_written_minimal_r12_file_without_header_is_read() {
     assert!(i.warnings.iter().any(|w| w.contains("millimetres were assumed")));
 }
 
+/// An ARC whose angles no sweep can be read from (1e20 degrees parses as a number) is skipped
+/// and reported; the import used to add turns to the end angle until it passed the start, which
+/// never ends there. An arc whose end lies several turns past its start is one full circle.
+#[test]
+fn arcs_with_absurd_or_many_turn_angles_are_read_without_looping() {
+    let outline = |extra: &str| {
+        let mut s = String::from("0\nSECTION\n2\nENTITIES\n");
+        let pts = [(0.0, 0.0), (4000.0, 0.0), (4000.0, 1700.0), (0.0, 1700.0)];
+        for i in 0..4 {
+            let (a, b) = (pts[i], pts[(i + 1) % 4]);
+            s += &format!("0\nLINE\n8\nCAR\n10\n{}\n20\n{}\n11\n{}\n21\n{}\n", a.0, a.1, b.0, b.1);
+        }
+        s + extra + "0\nENDSEC\n0\nEOF\n"
+    };
+    let arc = |start: &str, end: &str| format!("0\nARC\n8\nWHEEL\n10\n800\n20\n300\n40\n300\n50\n{start}\n51\n{end}\n");
+    for (start, end) in [("1e20", "0"), ("0", "-1e20"), ("1e300", "1e300")] {
+        let i = import(outline(&arc(start, end)).as_bytes(), "absurd.dxf", &ImportOptions::default()).expect("read");
+        assert!((i.length_m - 4.0).abs() < 1e-12, "the outline is still found");
+        assert!(
+            i.skipped.iter().any(|k| k.entity == "ARC" && k.reason.contains("plausible")),
+            "start {start}, end {end}: {:?}",
+            i.skipped
+        );
+    }
+    // 0 to 1080 degrees: one circle, inside the outline (an inner loop, as a drawn wheel is).
+    let i = import(outline(&arc("0", "1080")).as_bytes(), "turns.dxf", &ImportOptions::default()).expect("read");
+    assert!(i.skipped.is_empty(), "{:?}", i.skipped);
+    assert_eq!(i.inner_loops, 1);
+}
+
 #[test]
 fn every_library_outline_survives_a_round_trip_through_dxf_within_1_mm() {
     let lib = Library::shipped().expect("library");

@@ -608,11 +608,11 @@ impl Flattener<'_> {
             EntityType::Arc(a) => {
                 *self.geometry_layers.entry(layer.clone()).or_default() += 1;
                 let Some(o) = Affine::ocs(&a.normal) else { return self.skip("ARC", "not in the plan (XY) plane") };
-                let (s, mut t) = (a.start_angle.to_radians(), a.end_angle.to_radians());
-                while t <= s {
-                    t += std::f64::consts::TAU;
-                }
-                let pts = arc_points(p2(&a.center), a.radius, s, t - s, tol_of(xf, self.tol));
+                let s = a.start_angle.to_radians();
+                let Some(sweep) = ccw_sweep(s, a.end_angle.to_radians()) else {
+                    return self.skip("ARC", "angles are not finite numbers of plausible size");
+                };
+                let pts = arc_points(p2(&a.center), a.radius, s, sweep, tol_of(xf, self.tol));
                 self.push("ARC", &layer, pts, false, &xf.then(&o));
             }
             EntityType::Circle(c) => {
@@ -705,6 +705,29 @@ impl Flattener<'_> {
     }
 }
 
+/// Largest angle or ellipse parameter an arc may start or end at, in radians: a drawing's angles
+/// lie within a turn or a few; beyond this a file is damaged, and no sweep can be read from it.
+const MAX_ANGLE_RAD: f64 = 1e6;
+
+/// The counter-clockwise sweep from `s` to `t` (radians), in (0, 2π], as a DXF arc or ellipse
+/// runs from its start to its end. Angles are directions, so ends that are not within a turn
+/// after the start count modulo a turn, and ends that meet (to 1e-9 rad) a full turn: an end
+/// written as the start plus 2π, or 1080 degrees from 0. `None` for angles that are not finite
+/// or beyond [`MAX_ANGLE_RAD`] (adding turns in a loop, as this did before, never ended on a
+/// start of 1e20: adding 2π to it changes nothing).
+fn ccw_sweep(s: f64, t: f64) -> Option<f64> {
+    use std::f64::consts::TAU;
+    if !(s.abs() <= MAX_ANGLE_RAD && t.abs() <= MAX_ANGLE_RAD) {
+        return None;
+    }
+    let d = t - s;
+    if d > 0.0 && d <= TAU {
+        return Some(d);
+    }
+    let r = d.rem_euclid(TAU);
+    Some(if r < 1e-9 || r > TAU - 1e-9 { TAU } else { r })
+}
+
 /// Points of a circular arc from angle `start` sweeping `sweep` (radians, signed), both ends included.
 fn arc_points(c: V2, r: f64, start: f64, sweep: f64, tol: f64) -> Vec<V2> {
     let n = segments(r.abs(), sweep.abs(), tol);
@@ -778,15 +801,12 @@ fn ellipse_points(el: &dxf::entities::Ellipse, tol: f64) -> Result<(Vec<V2>, boo
         return Err("degenerate axes");
     }
     let minor = V2::new(-major.y, major.x) * ratio * if n.z < 0.0 { -1.0 } else { 1.0 };
-    let (s, mut t) = (el.start_parameter, el.end_parameter);
-    if !(s.is_finite() && t.is_finite()) {
-        return Err("parameters are not finite numbers");
-    }
-    while t <= s {
-        t += std::f64::consts::TAU;
-    }
-    let full = (t - s - std::f64::consts::TAU).abs() < 1e-9 || (t - s) > std::f64::consts::TAU;
-    let sweep = if full { std::f64::consts::TAU } else { t - s };
+    let s = el.start_parameter;
+    let Some(sweep) = ccw_sweep(s, el.end_parameter) else {
+        return Err("parameters are not finite numbers of plausible size");
+    };
+    let full = (sweep - std::f64::consts::TAU).abs() < 1e-9;
+    let sweep = if full { std::f64::consts::TAU } else { sweep };
     // |C''| ≤ a, so a parameter step h keeps the chord within a·h²/8 of the curve.
     let m = segments(a, sweep, tol);
     let c = p2(&el.center);
@@ -1052,6 +1072,24 @@ mod tests {
             assert!(p.y <= 1e-12);
         }
         assert!(pts.iter().any(|p| (p - V2::new(1.0, -1.0)).norm() < 0.01));
+    }
+
+    /// The sweep from start to end, counter-clockwise, for every way the two can lie.
+    #[test]
+    fn sweeps_run_counter_clockwise_within_one_turn() {
+        use std::f64::consts::{PI, TAU};
+        let close = |a: Option<f64>, b: f64| a.is_some_and(|a| (a - b).abs() < 1e-12);
+        assert!(close(ccw_sweep(0.0, 0.5 * PI), 0.5 * PI));
+        assert!(close(ccw_sweep(0.5 * PI, 0.0), 1.5 * PI));
+        assert!(close(ccw_sweep(1.0, 1.0), TAU));
+        assert!(close(ccw_sweep(0.0, TAU), TAU));
+        assert!(close(ccw_sweep(0.0, 3.0 * TAU + 0.1), 0.1));
+        assert!(close(ccw_sweep(0.1, 0.1 + TAU + 1e-15), TAU));
+        assert!(close(ccw_sweep(-3.0 * TAU, 0.25), 0.25));
+        assert!(close(ccw_sweep(5.0, -2.0 * TAU + 4.0), TAU - 1.0));
+        for (s, t) in [(1e20, 0.0), (0.0, -1e20), (f64::NAN, 0.0), (0.0, f64::INFINITY)] {
+            assert_eq!(ccw_sweep(s, t), None, "{s} to {t}");
+        }
     }
 
     #[test]
