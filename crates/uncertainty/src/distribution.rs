@@ -8,8 +8,14 @@ use rand::{Rng, RngExt as _};
 use rand_distr::{Distribution as _, Normal, Triangular};
 use serde::{Deserialize, Serialize};
 
-/// How many normal draws a truncated normal may reject before the bounds are called too narrow.
+/// How many normal draws a truncated normal may reject before the sample takes the nearest bound.
 const MAX_REJECTIONS: usize = 10_000;
+/// Least share of a normal distribution that its bounds may keep. Rejection needs a fair chance
+/// of landing inside: at 1 % the chance that 10,000 draws all miss is 0.99^10000 = 2e-44, so the
+/// fallback never happens; bounds that keep less (4 sd to one side of the mean keeps 3e-5, and a
+/// window of 0.002 sd keeps 8e-5, where 45 % of the samples had fallen back to a bound) are
+/// refused, as a uniform distribution on them is what they describe.
+const MIN_NORMAL_SHARE: f64 = 0.01;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "ts", derive(ts_rs::TS))]
@@ -51,6 +57,9 @@ impl Distribution {
                 if min > max {
                     return Err(format!("min ({min}) is above max ({max})"));
                 }
+                if !(max - min).is_finite() {
+                    return Err(format!("the width max − min of [{min}, {max}] is beyond the range of numbers"));
+                }
                 Ok(self.clone())
             }
             Distribution::Normal { mean, sd, min, max } => {
@@ -68,11 +77,14 @@ impl Distribution {
                     return Err(format!("sd is zero and the mean {mean} lies outside [{lo}, {hi}]"));
                 }
                 if sd > 0.0 {
-                    // Rejection needs a fair chance of landing inside: refuse bounds more than
-                    // 4 sd away from the mean on the same side (acceptance below 3e-5).
-                    if lo > mean + 4.0 * sd || hi < mean - 4.0 * sd {
+                    let phi = statrs::distribution::Normal::standard();
+                    use statrs::distribution::ContinuousCDF as _;
+                    let share = phi.cdf((hi - mean) / sd) - phi.cdf((lo - mean) / sd);
+                    if !(share >= MIN_NORMAL_SHARE) {
                         return Err(format!(
-                            "the bounds [{lo}, {hi}] lie more than 4 sd from the mean {mean}; nothing would be sampled"
+                            "the bounds [{lo}, {hi}] keep {:.2e} of the normal distribution (mean {mean}, sd {sd}), \
+                             less than {MIN_NORMAL_SHARE}; a uniform distribution on them is what they describe",
+                            share.max(0.0)
                         ));
                     }
                 }
@@ -83,6 +95,9 @@ impl Distribution {
                 finite("min", min)?;
                 finite("max", max)?;
                 finite("mode", mode)?;
+                if !(max - min).is_finite() {
+                    return Err(format!("the width max − min of [{min}, {max}] is beyond the range of numbers"));
+                }
                 if !(min <= mode && mode <= max) {
                     return Err(format!("the mode {mode} must lie within [min, max] = [{min}, {max}]"));
                 }
@@ -147,5 +162,43 @@ impl Distribution {
             }
             Distribution::Normal { .. } => None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng as _;
+    use rand::rngs::ChaCha8Rng;
+
+    fn normal(sd: f64, min: Option<f64>, max: Option<f64>) -> Distribution {
+        Distribution::Normal { mean: Some(50.0), sd, min, max }
+    }
+
+    /// Bounds whose width overflows (a uniform draw on them panicked in the random number crate,
+    /// a triangular one drew NaN), and truncations that keep too little of a normal to be drawn
+    /// by rejection, are refused; ordinary truncations are kept.
+    #[test]
+    fn distributions_that_cannot_be_drawn_are_refused() {
+        let e = Distribution::Uniform { min: -1e308, max: 1e308 }.resolved(0.0).expect_err("refused");
+        assert!(e.contains("beyond the range of numbers"), "{e}");
+        let e = Distribution::Triangular { min: -1e308, mode: None, max: 1e308 }.resolved(0.0).expect_err("refused");
+        assert!(e.contains("beyond the range of numbers"), "{e}");
+        // A window of 0.002 sd keeps 8e-5 of the normal; 3.9 sd to one side 4.8e-5.
+        for d in [normal(10.0, Some(49.999), Some(50.001)), normal(1.0, Some(53.9), None)] {
+            let e = d.resolved(0.0).expect_err("refused");
+            assert!(e.contains("keep") && e.contains("uniform"), "{e}");
+        }
+        // ±2 sd keeps 95 %, one side of the mean a half, 2.3 sd to one side 1.07 %: kept, and drawn
+        // inside the bounds.
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for (sd, lo, hi) in [(2.0, Some(46.0), Some(54.0)), (2.0, Some(50.0), None), (1.0, None, Some(47.7))] {
+            let d = normal(sd, lo, hi).resolved(0.0).expect("kept");
+            for _ in 0..1000 {
+                let x = d.sample(&mut rng);
+                assert!(lo.is_none_or(|l| x >= l) && hi.is_none_or(|h| x <= h), "{x} outside {lo:?}..{hi:?}");
+            }
+        }
+        assert!(Distribution::Uniform { min: -1e300, max: 1e300 }.resolved(0.0).is_ok());
     }
 }
