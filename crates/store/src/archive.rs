@@ -370,6 +370,11 @@ impl Store {
             .execute(&mut *tx)
             .await
             .map_err(|e| fail(format!("vehicle '{}' cannot be added: {e}", v.label)))?;
+            if done.rows_affected() == 0 {
+                owned_here(&mut tx, Table::Vehicles, &v.uuid, cid, None)
+                    .await
+                    .map_err(|m| fail(format!("vehicle '{}': {m}", v.label)))?;
+            }
             rep.vehicles += done.rows_affected() as usize;
         }
         for p in &c.photos {
@@ -391,18 +396,24 @@ impl Store {
             .await?;
             let done = sqlx::query(
                 "INSERT INTO case_photos (uuid, case_id, photo_id, caption, vehicle_id, tags_json, added_at) \
-                 SELECT ?, ?, p.id, ?, (SELECT id FROM case_vehicles WHERE uuid = ?), ?, ? FROM photos p WHERE p.sha256 = ? \
-                 ON CONFLICT DO NOTHING",
+                 SELECT ?, ?, p.id, ?, (SELECT id FROM case_vehicles WHERE uuid = ? AND case_id = ?), ?, ? FROM photos p \
+                 WHERE p.sha256 = ? ON CONFLICT DO NOTHING",
             )
             .bind(&p.uuid)
             .bind(cid)
             .bind(&p.caption)
             .bind(&p.vehicle_uuid)
+            .bind(cid)
             .bind(&p.tags_json)
             .bind(&p.added_at)
             .bind(&p.sha256)
             .execute(&mut *tx)
             .await?;
+            if done.rows_affected() == 0 {
+                owned_here(&mut tx, Table::Photos, &p.uuid, cid, Some(&p.sha256))
+                    .await
+                    .map_err(|m| fail(format!("photo {}: {m}", p.original_name)))?;
+            }
             rep.photos += done.rows_affected() as usize;
         }
         for s in &c.scenarios {
@@ -420,13 +431,19 @@ impl Store {
             .execute(&mut *tx)
             .await
             .map_err(|e| fail(format!("scenario '{}' version {} cannot be added: {e}", s.name, s.version)))?;
+            if done.rows_affected() == 0 {
+                owned_here(&mut tx, Table::Scenarios, &s.uuid, cid, None)
+                    .await
+                    .map_err(|m| fail(format!("scenario '{}' version {}: {m}", s.name, s.version)))?;
+            }
             rep.scenarios += done.rows_affected() as usize;
         }
         for r in &c.runs {
             let done = sqlx::query(
                 "INSERT INTO runs (uuid, case_id, scenario_id, model, scenario_json, scenario_sha256, engine_version, \
                  result_json, result_sha256, duration_ms, created_at) \
-                 SELECT ?, ?, s.id, ?, ?, ?, ?, ?, ?, ?, ? FROM scenarios s WHERE s.uuid = ? ON CONFLICT DO NOTHING",
+                 SELECT ?, ?, s.id, ?, ?, ?, ?, ?, ?, ?, ? FROM scenarios s WHERE s.uuid = ? AND s.case_id = ? \
+                 ON CONFLICT DO NOTHING",
             )
             .bind(&r.uuid)
             .bind(cid)
@@ -439,24 +456,36 @@ impl Store {
             .bind(r.duration_ms)
             .bind(&r.created_at)
             .bind(&r.scenario_uuid)
+            .bind(cid)
             .execute(&mut *tx)
             .await?;
+            if done.rows_affected() == 0 {
+                owned_here(&mut tx, Table::Runs, &r.uuid, cid, None)
+                    .await
+                    .map_err(|m| fail(format!("run {}: {m}", r.uuid)))?;
+            }
             rep.runs += done.rows_affected() as usize;
         }
         for r in &c.reports {
             let done = sqlx::query(
                 "INSERT INTO reports (uuid, case_id, run_id, title, pdf_sha256, size_bytes, created_at) \
-                 VALUES (?, ?, (SELECT id FROM runs WHERE uuid = ?), ?, ?, ?, ?) ON CONFLICT (uuid) DO NOTHING",
+                 VALUES (?, ?, (SELECT id FROM runs WHERE uuid = ? AND case_id = ?), ?, ?, ?, ?) ON CONFLICT (uuid) DO NOTHING",
             )
             .bind(&r.uuid)
             .bind(cid)
             .bind(&r.run_uuid)
+            .bind(cid)
             .bind(&r.title)
             .bind(&r.pdf_sha256)
             .bind(r.size_bytes)
             .bind(&r.created_at)
             .execute(&mut *tx)
             .await?;
+            if done.rows_affected() == 0 {
+                owned_here(&mut tx, Table::Reports, &r.uuid, cid, None)
+                    .await
+                    .map_err(|m| fail(format!("report '{}': {m}", r.title)))?;
+            }
             rep.reports += done.rows_affected() as usize;
         }
         for a in manifest.audit.iter().filter(|a| a.source != self.database_uuid) {
@@ -498,6 +527,64 @@ impl Store {
         .await?;
         self.commit(tx).await?;
         Ok(rep)
+    }
+}
+
+/// The tables of a case's records, for [`owned_here`].
+#[derive(Clone, Copy)]
+enum Table {
+    Vehicles,
+    Photos,
+    Scenarios,
+    Runs,
+    Reports,
+}
+
+/// Whether the row of `table` with `uuid`, which an import did not add, is this case's (`cid`):
+/// an earlier import of the same case brought it. A row of another case with the archive's uuid
+/// (uuids are random, so only an altered archive has one) would otherwise be skipped as present,
+/// and this case's photos, runs and reports would point at that case's rows; a row that is not
+/// there at all means that what it refers to was not added. A photo is also present when this
+/// case holds the same picture under another uuid (two copies of the case each imported it).
+async fn owned_here(
+    tx: &mut sqlx::SqliteConnection,
+    table: Table,
+    uuid: &str,
+    cid: i64,
+    photo_sha256: Option<&str>,
+) -> std::result::Result<(), String> {
+    let sql = match table {
+        Table::Vehicles => "SELECT case_id FROM case_vehicles WHERE uuid = ?",
+        Table::Photos => "SELECT case_id FROM case_photos WHERE uuid = ?",
+        Table::Scenarios => "SELECT case_id FROM scenarios WHERE uuid = ?",
+        Table::Runs => "SELECT case_id FROM runs WHERE uuid = ?",
+        Table::Reports => "SELECT case_id FROM reports WHERE uuid = ?",
+    };
+    let owner: Option<i64> = sqlx::query_scalar(sql)
+        .bind(uuid)
+        .fetch_optional(&mut *tx)
+        .await
+        .map_err(|e| format!("cannot be checked: {e}"))?;
+    let same_picture = match (owner, photo_sha256) {
+        (None, Some(sha)) => sqlx::query_scalar::<_, i64>(
+            "SELECT 1 FROM case_photos cp JOIN photos p ON p.id = cp.photo_id WHERE cp.case_id = ? AND p.sha256 = ?",
+        )
+        .bind(cid)
+        .bind(sha)
+        .fetch_optional(&mut *tx)
+        .await
+        .map_err(|e| format!("cannot be checked: {e}"))?
+        .is_some(),
+        _ => false,
+    };
+    match owner {
+        Some(c) if c == cid => Ok(()),
+        Some(_) => Err(format!(
+            "its identifier {uuid} belongs to another case in this store (the archive was altered, or built from \
+             another case's records)"
+        )),
+        None if same_picture => Ok(()),
+        None => Err("it was not added (what it refers to is not this case's)".to_string()),
     }
 }
 

@@ -505,6 +505,59 @@ async fn damaged_and_foreign_archives_are_refused_and_nothing_is_written() {
     assert!(e.contains("different case numbered 'D-1'"), "{e}");
 }
 
+/// A copy of the archive `from` with its manifest changed by `edit`, the blobs as they were.
+fn edited_archive(from: &Path, to: &Path, edit: impl FnOnce(&mut serde_json::Value)) {
+    use std::io::Write;
+    let mut m = manifest(from);
+    edit(&mut m);
+    let mut z = zip::ZipWriter::new(std::fs::File::create(to).expect("create"));
+    let o = zip::write::SimpleFileOptions::default();
+    z.start_file("manifest.json", o).expect("file");
+    z.write_all(&serde_json::to_vec(&m).expect("json")).expect("write");
+    for (name, bytes) in blobs(from) {
+        z.start_file(name, o).expect("file");
+        z.write_all(&bytes).expect("write");
+    }
+    z.finish().expect("finish");
+}
+
+/// Records are matched by their uuids, which are random: an archive whose records carry the uuids
+/// of another case's records (altered, or pieced together from another case) is refused, where
+/// those records used to be skipped as present and the new case's photos and runs tied to the
+/// other case's vehicle and scenario. A picture that this case already holds under another uuid
+/// (two copies of the case each imported it) is present, not an error.
+#[tokio::test]
+async fn records_of_another_case_are_refused_and_the_same_picture_is_present() {
+    let d = dir();
+    let s1 = open(&d.path().join("one.sqlite")).await;
+    a_case_with_everything(&s1, "X-1").await;
+    let a = d.path().join("x1.rcase");
+    s1.export_case("X-1", &a).await.expect("export");
+    let before = s1.verify_audit().await.expect("verify").entries;
+    let stolen = d.path().join("x2.rcase");
+    edited_archive(&a, &stolen, |m| {
+        m["content"]["case"]["uuid"] = "7d9b3c52-1111-4e5b-9a0e-5a1f1c2d3e4f".into();
+        m["content"]["case"]["case_number"] = "X-2".into();
+    });
+    let e = s1.import_archive(&stolen).await.expect_err("refused").to_string();
+    assert!(e.contains("x2.rcase") && e.contains("belongs to another case") && e.contains("nothing was imported"), "{e}");
+    let all = CaseFilter { include_archived: true, ..CaseFilter::default() };
+    assert_eq!(s1.list_cases(&all).await.expect("list").len(), 1, "no case X-2");
+    assert_eq!(s1.verify_audit().await.expect("verify").entries, before, "nothing was written");
+    // The same case from another copy, whose photo rows have other uuids: nothing new, no error.
+    let s2 = open(&d.path().join("two.sqlite")).await;
+    s2.import_archive(&a).await.expect("import");
+    let copy = d.path().join("x1-copy.rcase");
+    edited_archive(&a, &copy, |m| {
+        for (k, p) in m["content"]["photos"].as_array_mut().expect("photos").iter_mut().enumerate() {
+            p["uuid"] = format!("0c3f5a9e-2222-4d6b-8e1f-00000000000{k}").into();
+        }
+    });
+    let rep = s2.import_archive(&copy).await.expect("the same pictures are present");
+    assert_eq!(rep.photos, 0, "{rep:?}");
+    assert_eq!(s2.case_detail("X-1").await.expect("case").photos.len(), 3);
+}
+
 fn foreign_zip(dir: &Path) -> PathBuf {
     use std::io::Write;
     let p = dir.join("holiday.rcase");
