@@ -725,7 +725,7 @@ fn ccw_sweep(s: f64, t: f64) -> Option<f64> {
         return Some(d);
     }
     let r = d.rem_euclid(TAU);
-    Some(if r < 1e-9 || r > TAU - 1e-9 { TAU } else { r })
+    Some(if (1e-9..=TAU - 1e-9).contains(&r) { r } else { TAU })
 }
 
 /// Points of a circular arc from angle `start` sweeping `sweep` (radians, signed), both ends included.
