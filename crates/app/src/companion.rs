@@ -39,18 +39,22 @@ pub fn impulse_input(scenario: &Scenario, r: &SimResult) -> Result<ImpulseInput>
     let k = r.history.as_ref().and_then(|h| h.t_s.iter().position(|&t| t >= t0 - 1e-9));
     let mut vehicles = Vec::new();
     for (i, v) in scenario.vehicles.iter().enumerate() {
-        let s = &r.settings.vehicles[i];
+        // A stored result need not be the engine's own (an archive's is checked against its hash
+        // only), so its parts are looked up, not indexed.
+        let s = r.settings.vehicles.get(i).ok_or_else(|| fail("the run's settings lack a vehicle"))?;
         let slip = v.velocity.direction_deg.unwrap_or(v.position.heading_deg) - v.position.heading_deg;
         let (position, velocity) = match (k, r.history.as_ref()) {
             (Some(k), Some(h)) => {
-                let vh = &h.vehicles[i];
-                let heading = vh.heading_deg[k];
+                let short = || fail("the run's history is shorter than its times");
+                let vh = h.vehicles.get(i).ok_or_else(short)?;
+                let at = |x: &[f64]| x.get(k).copied().ok_or_else(short);
+                let heading = at(&vh.heading_deg)?;
                 (
-                    Position { x_m: vh.x_m[k], y_m: vh.y_m[k], heading_deg: heading },
+                    Position { x_m: at(&vh.x_m)?, y_m: at(&vh.y_m)?, heading_deg: heading },
                     Velocity {
-                        speed_kmh: vh.speed_kmh[k],
+                        speed_kmh: at(&vh.speed_kmh)?,
                         direction_deg: Some(heading + slip),
-                        yaw_rate_degs: Some(vh.yaw_rate_degs[k]),
+                        yaw_rate_degs: Some(at(&vh.yaw_rate_degs)?),
                     },
                 )
             }

@@ -195,7 +195,7 @@ pub async fn case_overlay(
     let p = case_photo(store, case, photo_uuid).await?;
     let rv = run_view(store, run_uuid).await?;
     let bytes = store.blob(&p.sha256).await?;
-    let short = &run_uuid[..run_uuid.len().min(8)];
+    let short: String = run_uuid.chars().take(8).collect();
     let title = format!(
         "Case {case}: vehicle {vehicle}, run {short} ({} v{}), on {}",
         rv.run.scenario_name, rv.run.scenario_version, p.original_name

@@ -61,6 +61,28 @@ async fn an_impulse_check_is_recorded_beside_the_run_it_checks() {
     assert_eq!(store.case_detail(demo::DEMO_CASE).await.expect("case").runs.len(), 2);
 }
 
+/// A stored result need not be the engine's own (an archive's result is checked against its own
+/// hash only): one whose history or settings are shorter than they should be is refused with
+/// the reason, where indexing them panicked the app's command.
+#[tokio::test]
+async fn an_impulse_check_of_a_truncated_result_is_refused_not_a_panic() {
+    let (_dir, store) = fresh().await;
+    demo::seed_demo_case(&store).await.expect("seed");
+    let rodm = store.case_detail(demo::DEMO_CASE).await.expect("case").runs[0].clone();
+    let view = run_view(&store, &rodm.uuid).await.expect("run");
+    assert!(companion::impulse_check(&view.scenario, &view.result).is_ok());
+    let mut short = view.result.clone();
+    for v in &mut short.history.as_mut().expect("history").vehicles {
+        v.heading_deg.truncate(1);
+    }
+    let e = companion::impulse_check(&view.scenario, &short).map(|_| ()).expect_err("refused").to_string();
+    assert!(e.contains("history is shorter"), "{e}");
+    let mut fewer = view.result.clone();
+    fewer.settings.vehicles.pop();
+    let e = companion::impulse_check(&view.scenario, &fewer).map(|_| ()).expect_err("refused").to_string();
+    assert!(e.contains("settings lack a vehicle"), "{e}");
+}
+
 #[tokio::test]
 async fn a_library_vehicle_is_drawn_with_its_zones_and_wheels() {
     let (_dir, store) = fresh().await;

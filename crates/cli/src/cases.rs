@@ -505,7 +505,7 @@ pub fn audit(c: AuditCommand, a: &StoreArgs) -> Result<(), Failure> {
                         let src = if e.source == store.database_uuid() {
                             String::new()
                         } else {
-                            format!(" [from {}]", &e.source[..8])
+                            format!(" [from {}]", e.source.chars().take(8).collect::<String>())
                         };
                         say!(
                             "{:>6} {} {:<12} {:<8} {:<16} {}{src}",

@@ -168,8 +168,8 @@ impl Store {
                 Some(format!(
                     "entry {} does not continue the chain: it names {} as the previous hash, but the previous entry's hash is {}",
                     r.seq,
-                    &r.prev_hash[..r.prev_hash.len().min(16)],
-                    &prev[..16]
+                    r.prev_hash.chars().take(16).collect::<String>(),
+                    prev.chars().take(16).collect::<String>()
                 ))
             } else {
                 let h = entry_hash(

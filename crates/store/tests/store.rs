@@ -377,6 +377,15 @@ async fn audit_log_detects_edits_and_deletions_and_names_the_row() {
     let p1 = rep.problem.expect("an edit is found");
     assert_eq!(p1.seq, target, "{}", p1.message);
     assert!(p1.message.contains("altered"), "{}", p1.message);
+    // A previous hash replaced by text whose 16th byte falls inside a character (the message
+    // quotes its start): found and named, not a panic.
+    sqlx::query("UPDATE audit_log SET prev_hash = 'xéééééééééééééééé…' WHERE seq = 2")
+        .execute(&mut c)
+        .await
+        .expect("edit");
+    let p0 = s.verify_audit().await.expect("verify").problem.expect("a broken chain is found");
+    assert_eq!(p0.seq, 2, "{}", p0.message);
+    assert!(p0.message.contains("does not continue the chain") && p0.message.contains("éééé"), "{}", p0.message);
     // Put it back and delete another row instead.
     let d2 = dir();
     let p2 = d2.path().join("b.sqlite");
@@ -540,7 +549,10 @@ async fn records_of_another_case_are_refused_and_the_same_picture_is_present() {
         m["content"]["case"]["case_number"] = "X-2".into();
     });
     let e = s1.import_archive(&stolen).await.expect_err("refused").to_string();
-    assert!(e.contains("x2.rcase") && e.contains("belongs to another case") && e.contains("nothing was imported"), "{e}");
+    assert!(
+        e.contains("x2.rcase") && e.contains("belongs to another case") && e.contains("nothing was imported"),
+        "{e}"
+    );
     let all = CaseFilter { include_archived: true, ..CaseFilter::default() };
     assert_eq!(s1.list_cases(&all).await.expect("list").len(), 1, "no case X-2");
     assert_eq!(s1.verify_audit().await.expect("verify").entries, before, "nothing was written");
