@@ -104,6 +104,17 @@ fn tick(range: f64, whole: bool) -> f64 {
     if whole { t.max(1.0) } else { t }
 }
 
+/// An axis's range `lo..hi`, or for a constant quantity, which has none (a Monte Carlo study whose
+/// inputs do not vary it), ±5 % about its value (±1 about zero): its ticks come from the range,
+/// and a tick every 2e-10 drew five thousand grid lines and labels over the figure.
+fn span(lo: f64, hi: f64) -> (f64, f64) {
+    if hi - lo > 1e-9 * lo.abs().max(hi.abs()).max(1.0) {
+        return (lo, hi);
+    }
+    let pad = if lo == 0.0 { 1.0 } else { 0.05 * lo.abs() };
+    (lo - pad, hi + pad)
+}
+
 fn num(v: f64) -> String {
     let s = format!("{v:.3}");
     let s = s.trim_end_matches('0').trim_end_matches('.').to_string();
@@ -123,12 +134,11 @@ pub fn plot(l: &mut Layout, a: [f32; 4], series: &[(String, Vec<f64>, Vec<f64>)]
     if !x0.is_finite() || !y0.is_finite() {
         return;
     }
-    y0 = y0.min(0.0);
-    y1 = y1.max(y0 + 1e-6);
+    let (x0, x1) = span(x0, x1);
+    (y0, y1) = span(y0.min(0.0), y1);
     let whole = series.iter().flat_map(|s| s.2.iter()).filter(finite).all(|v| v.fract() == 0.0);
     let (tx, ty) = (tick(x1 - x0, false), tick(y1 - y0, whole));
     let (y0, y1) = ((y0 / ty).floor() * ty, (y1 / ty).ceil() * ty);
-    let x1 = x1.max(x0 + 1e-6);
     let mx = |x: f64| b[0] + ((x - x0) / (x1 - x0)) as f32 * b[2];
     let my = |y: f64| b[1] + ((y - y0) / (y1 - y0)) as f32 * b[3];
     let grey = rgb(0.85, 0.85, 0.85);
@@ -168,7 +178,20 @@ pub fn plot(l: &mut Layout, a: [f32; 4], series: &[(String, Vec<f64>, Vec<f64>)]
 
 #[cfg(test)]
 mod tests {
-    use super::tick;
+    use super::{span, tick};
+
+    /// A constant quantity's axis gets a range and a handful of ticks; a real range is kept.
+    #[test]
+    fn a_constant_quantity_gets_an_axis_of_a_few_ticks() {
+        for v in [42.3, -7.5, 0.0, 1.2e5, 3e-4] {
+            let (a, b) = span(v, v);
+            assert!(a < v && v < b, "{v}: {a}..{b}");
+            let ticks = (b - a) / tick(b - a, false);
+            assert!((2.0..=12.0).contains(&ticks), "{v}: {ticks} ticks over {a}..{b}");
+        }
+        assert_eq!(span(1.0, 2.0), (1.0, 2.0));
+        assert_eq!(span(0.0, 1e-6), (0.0, 1e-6));
+    }
 
     #[test]
     fn ticks_are_round_and_counts_get_whole_ones() {
