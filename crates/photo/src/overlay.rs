@@ -367,43 +367,74 @@ fn blend(img: &mut RgbaImage, layer: &RgbaImage, opacity: f64) {
     }
 }
 
+/// The part of the segment `a`–`b` inside the box `lo`..`hi`, as fractions `(t0, t1)` of its
+/// length (Liang–Barsky), or `None` if it misses the box.
+fn clip(a: [f64; 2], b: [f64; 2], lo: [f64; 2], hi: [f64; 2]) -> Option<(f64, f64)> {
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for k in 0..2 {
+        let d = b[k] - a[k];
+        for (p, q) in [(-d, a[k] - lo[k]), (d, hi[k] - a[k])] {
+            if p == 0.0 {
+                if q < 0.0 {
+                    return None;
+                }
+            } else if p < 0.0 {
+                t0 = t0.max(q / p);
+            } else {
+                t1 = t1.min(q / p);
+            }
+        }
+    }
+    (t0 < t1).then_some((t0, t1))
+}
+
 /// A thick polyline: a quadrilateral per segment and a disc at every joint; with `dash`, the
-/// segments are cut into dashes of that length (in pixels) with equal gaps.
+/// segments are cut into dashes of that length (in pixels) with equal gaps. Only what falls on
+/// the image (grown by the width) is drawn: a contour point near the photo's horizon projects
+/// to 1e10 pixels, and cutting the whole segment into dashes took memory and time without end.
 fn polyline(img: &mut RgbaImage, pts: &[[f64; 2]], closed: bool, color: Rgba<u8>, width: f64, dash: Option<f64>) {
     if pts.len() < 2 {
         return;
     }
     let n = pts.len();
     let segs = if closed { n } else { n - 1 };
+    let lo = [-width, -width];
+    let hi = [f64::from(img.width()) + width, f64::from(img.height()) + width];
     let mut phase = 0.0;
     for i in 0..segs {
         let (a, b) = (pts[i], pts[(i + 1) % n]);
         let len = (b[0] - a[0]).hypot(b[1] - a[1]);
-        if len < 1e-9 {
+        if !(len >= 1e-9 && len.is_finite()) {
             continue;
         }
-        let pieces: Vec<(f64, f64)> = match dash {
-            None => vec![(0.0, len)],
-            Some(d) => {
+        let seen = clip(a, b, lo, hi).map(|(t0, t1)| (t0 * len, t1 * len));
+        let pieces: Vec<(f64, f64)> = match (dash, seen) {
+            (_, None) => Vec::new(),
+            (None, Some(seen)) => vec![seen],
+            (Some(d), Some((from, to))) => {
                 let mut v = Vec::new();
-                let mut t = -phase;
-                while t < len {
-                    let (s, e) = (t.max(0.0), (t + d).min(len));
+                // The dashes start at -phase, one every 2d: from the last one that starts
+                // before what is seen.
+                let mut t = -phase + ((from + phase) / (2.0 * d)).floor() * 2.0 * d;
+                while t < to {
+                    let (s, e) = (t.max(from), (t + d).min(to));
                     if e > s {
                         v.push((s, e));
                     }
                     t += 2.0 * d;
                 }
-                phase = (phase + len) % (2.0 * d);
                 v
             }
         };
+        if let Some(d) = dash {
+            phase = (phase + len) % (2.0 * d);
+        }
         for (s, e) in pieces {
             let p = [a[0] + (b[0] - a[0]) * s / len, a[1] + (b[1] - a[1]) * s / len];
             let q = [a[0] + (b[0] - a[0]) * e / len, a[1] + (b[1] - a[1]) * e / len];
             segment(img, p, q, color, width);
         }
-        if dash.is_none() {
+        if dash.is_none() && (0..2).all(|k| (lo[k]..=hi[k]).contains(&a[k])) {
             draw_filled_circle_mut(
                 img,
                 (a[0].round() as i32, a[1].round() as i32),
@@ -528,4 +559,32 @@ fn legend(img: &RgbaImage, font: &FontRef, title: &str, measured: bool, fit: &Fi
         );
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn segments_are_clipped_to_the_box() {
+        let (lo, hi) = ([0.0, 0.0], [10.0, 10.0]);
+        assert_eq!(clip([-10.0, 5.0], [20.0, 5.0], lo, hi), Some((1.0 / 3.0, 2.0 / 3.0)));
+        assert_eq!(clip([1.0, 1.0], [2.0, 3.0], lo, hi), Some((0.0, 1.0)));
+        assert_eq!(clip([-1.0, -1.0], [-5.0, 20.0], lo, hi), None);
+        assert_eq!(clip([5.0, 12.0], [5.0, 12.0], lo, hi), None);
+    }
+
+    /// A dashed outline whose corner projects near the horizon, at 1e10 pixels, is drawn where it
+    /// crosses the picture, dash by dash as before, without cutting the rest of its length.
+    #[test]
+    fn a_far_corner_is_drawn_where_it_crosses_the_picture() {
+        let red = Rgba([255, 0, 0, 255]);
+        let mut far = RgbaImage::new(200, 100);
+        polyline(&mut far, &[[10.0, 50.0], [1e10, 50.0]], false, red, 2.0, Some(8.0));
+        let mut near = RgbaImage::new(200, 100);
+        polyline(&mut near, &[[10.0, 50.0], [260.0, 50.0]], false, red, 2.0, Some(8.0));
+        let lit = |img: &RgbaImage| (0..200).filter(|&x| img.get_pixel(x, 50)[0] == 255).count();
+        assert!(lit(&far) > 80, "{} pixels of the line lit", lit(&far));
+        assert_eq!(far, near, "the same dashes over the picture");
+    }
 }
