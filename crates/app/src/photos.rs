@@ -206,33 +206,27 @@ pub async fn case_overlay(
     if save {
         let label = d.vehicles.iter().find(|v| v.label == vehicle).map(|v| v.label.clone());
         let stem = p.original_name.rsplit_once('.').map_or(p.original_name.as_str(), |(s, _)| s);
+        let mut views = Vec::new();
         for (kind, png, caption) in
             [("top-view", &top, "true-scale top view"), ("on-photo", &on, "contours projected on the photo")]
         {
-            let imp = store
-                .import_photo(
-                    case,
-                    &NewPhoto {
-                        bytes: png,
-                        meta: image_meta(png)?,
-                        original_name: format!("{stem}-overlay-{vehicle}-{short}-{kind}.png"),
-                        caption: format!(
-                            "Overlay of vehicle {vehicle}, run {short}, on {}: {caption}",
-                            p.original_name
-                        ),
-                        vehicle_label: label.clone(),
-                        tags: vec![
-                            "overlay".into(),
-                            kind.into(),
-                            format!("run:{run_uuid}"),
-                            format!("vehicle:{vehicle}"),
-                            format!("source:{photo_uuid}"),
-                        ],
-                    },
-                )
-                .await?;
-            stored.push(imp.photo);
+            views.push(NewPhoto {
+                bytes: png,
+                meta: image_meta(png)?,
+                original_name: format!("{stem}-overlay-{vehicle}-{short}-{kind}.png"),
+                caption: format!("Overlay of vehicle {vehicle}, run {short}, on {}: {caption}", p.original_name),
+                vehicle_label: label.clone(),
+                tags: vec![
+                    "overlay".into(),
+                    kind.into(),
+                    format!("run:{run_uuid}"),
+                    format!("vehicle:{vehicle}"),
+                    format!("source:{photo_uuid}"),
+                ],
+            });
         }
+        // Both views or neither: they are one overlay.
+        stored = store.import_photos(case, &views).await?.into_iter().map(|i| i.photo).collect();
     }
     Ok(CaseOverlay { top_view_url: data_url(&top), on_photo_url: data_url(&on), record: o.record, stored })
 }

@@ -195,11 +195,35 @@ impl Store {
     /// Imports a photo into a case. The bytes are stored once whatever the number of cases using
     /// them; importing the same bytes into the same case again returns the existing link.
     pub async fn import_photo(&self, case_number: &str, p: &NewPhoto<'_>) -> Result<PhotoImport> {
-        if p.bytes.is_empty() {
+        let mut done = self.import_photos(case_number, std::slice::from_ref(p)).await?;
+        done.pop().ok_or_else(|| StoreError::Invalid("no photo was imported".into()))
+    }
+
+    /// Imports `photos` into a case as [`Store::import_photo`] does each, in one transaction: all
+    /// of them or, on an error, none (an overlay's top view and its view on the photo belong
+    /// together; saved one by one, a failure of the second left the first in the case).
+    pub async fn import_photos(&self, case_number: &str, photos: &[NewPhoto<'_>]) -> Result<Vec<PhotoImport>> {
+        if let Some(p) = photos.iter().find(|p| p.bytes.is_empty()) {
             return Err(StoreError::Invalid(format!("case '{case_number}': {} is empty", p.original_name)));
         }
         let mut tx = self.begin().await?;
         let (cid, case_uuid) = case_id(&mut tx, case_number).await?;
+        let mut out = Vec::with_capacity(photos.len());
+        for p in photos {
+            out.push(self.add_photo(&mut tx, case_number, cid, &case_uuid, p).await?);
+        }
+        self.commit(tx).await?;
+        Ok(out)
+    }
+
+    async fn add_photo(
+        &self,
+        tx: &mut SqliteConnection,
+        case_number: &str,
+        cid: i64,
+        case_uuid: &str,
+        p: &NewPhoto<'_>,
+    ) -> Result<PhotoImport> {
         let vehicle_id: Option<i64> = match &p.vehicle_label {
             Some(l) => Some(
                 sqlx::query_scalar("SELECT id FROM case_vehicles WHERE case_id = ? AND label = ?")
@@ -211,7 +235,7 @@ impl Store {
             ),
             None => None,
         };
-        let sha = put_blob(&mut tx, p.bytes).await?;
+        let sha = put_blob(tx, p.bytes).await?;
         let t = now();
         sqlx::query(
             "INSERT INTO photos (sha256, mime, size_bytes, width_px, height_px, orientation, exif_time, camera, \
@@ -256,12 +280,12 @@ impl Store {
                 .execute(&mut *tx)
                 .await?;
                 self.log(
-                    &mut tx,
+                    tx,
                     Change {
                         action: "import",
                         entity: "photo",
                         entity_uuid: Some(&uuid),
-                        case_uuid: Some(&case_uuid),
+                        case_uuid: Some(case_uuid),
                         detail: json!({ "sha256": sha, "original_name": p.original_name, "size_bytes": p.bytes.len(),
                                         "mime": p.meta.mime, "caption": p.caption, "vehicle": p.vehicle_label,
                                         "tags": p.tags }),
@@ -277,7 +301,6 @@ impl Store {
                 .fetch_one(&mut *tx)
                 .await?
                 .photo();
-        self.commit(tx).await?;
         Ok(PhotoImport { photo, already_in_case: already })
     }
 

@@ -211,6 +211,26 @@ async fn text_is_stored_verbatim() {
     assert!(s.create_case(nasty[0], &fields("again")).await.is_err(), "case numbers are unique");
 }
 
+/// Photos imported together (an overlay's two views) land together or not at all: the second's
+/// unknown vehicle refuses both, and the audit log has nothing of the first.
+#[tokio::test]
+async fn photos_imported_together_land_together_or_not_at_all() {
+    let d = dir();
+    let s = open(&d.path().join("p.sqlite")).await;
+    a_case_with_everything(&s, "P-1").await;
+    let before = (s.case_detail("P-1").await.expect("case").photos.len(), s.verify_audit().await.expect("v").entries);
+    let (a, b) = (vec![7u8; 500], vec![8u8; 600]);
+    let mut second = photo(&b);
+    second.vehicle_label = Some("no such vehicle".into());
+    let e = s.import_photos("P-1", &[photo(&a), second]).await.expect_err("refused").to_string();
+    assert!(e.contains("no such vehicle"), "{e}");
+    let after = (s.case_detail("P-1").await.expect("case").photos.len(), s.verify_audit().await.expect("v").entries);
+    assert_eq!(after, before, "neither photo, no audit entry");
+    let both = s.import_photos("P-1", &[photo(&a), photo(&b)]).await.expect("both");
+    assert_eq!(both.len(), 2);
+    assert_eq!(s.case_detail("P-1").await.expect("case").photos.len(), before.0 + 2);
+}
+
 #[tokio::test]
 async fn photo_bytes_come_back_whole_and_tampering_is_reported() {
     let d = dir();
