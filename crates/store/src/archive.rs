@@ -650,11 +650,39 @@ fn read_archive(path: &Path) -> std::result::Result<ReadArchive, String> {
 /// records, valid scenarios and vehicles, the audit entries' own hashes.
 fn check_manifest(m: &Manifest, blobs: &BTreeMap<String, Vec<u8>>) -> std::result::Result<(), String> {
     let c = &m.content;
+    let status: crate::CaseStatus = c.case.status.parse().map_err(|e: String| format!("case: {e}"))?;
+    if status.as_str() != c.case.status {
+        return Err(format!(
+            "case: status '{}' is not written as this program writes it ('{}')",
+            c.case.status,
+            status.as_str()
+        ));
+    }
+    // Identifiers are uuids: the store and the app take them as such (and cut them for titles).
+    let uuid = |what: String, u: &str| {
+        uuid::Uuid::parse_str(u).map(|_| ()).map_err(|_| format!("{what}: '{u}' is not a uuid"))
+    };
+    uuid("case".into(), &c.case.uuid)?;
+    for v in &c.vehicles {
+        uuid(format!("vehicle '{}'", v.label), &v.uuid)?;
+    }
+    for p in &c.photos {
+        uuid(format!("photo {}", p.original_name), &p.uuid)?;
+    }
+    for s in &c.scenarios {
+        uuid(format!("scenario '{}' version {}", s.name, s.version), &s.uuid)?;
+    }
+    for r in &c.runs {
+        uuid(format!("run {}", r.uuid), &r.uuid)?;
+    }
+    for r in &c.reports {
+        uuid(format!("report '{}'", r.title), &r.uuid)?;
+    }
     crate::cases::check_fields(
         &c.case.case_number,
         &crate::CaseFields {
             title: c.case.title.clone(),
-            status: c.case.status.parse().map_err(|e: String| format!("case: {e}"))?,
+            status,
             accident_date: c.case.accident_date.clone(),
             notes: c.case.notes.clone(),
             ..Default::default()
@@ -668,11 +696,24 @@ fn check_manifest(m: &Manifest, blobs: &BTreeMap<String, Vec<u8>>) -> std::resul
         if let Some(e) = recontour_engine::scenario::validate_vehicle(&def, "vehicle").first() {
             return Err(format!("vehicle '{}': {e}", v.label));
         }
-    }
-    for p in &c.photos {
-        if !blobs.contains_key(&p.sha256) {
-            return Err(format!("photo {}: its bytes are not in the archive", p.original_name));
+        // The case is read back with them (an unreadable one made the whole case unreadable).
+        if let Some(o) = &v.overrides_json {
+            serde_json::from_str::<recontour_engine::scenario::Overrides>(o)
+                .map_err(|e| format!("vehicle '{}': its overrides cannot be read: {e}", v.label))?;
         }
+    }
+    // A record's size must be its bytes' (the next export writes the size the record says).
+    let sized = |what: String, sha: &str, size: i64| match blobs.get(sha) {
+        None => Err(format!("{what}: its bytes are not in the archive")),
+        Some(b) if b.len() as i64 != size => {
+            Err(format!("{what}: the record says {size} bytes, its bytes in the archive are {}", b.len()))
+        }
+        Some(_) => Ok(()),
+    };
+    for p in &c.photos {
+        sized(format!("photo {}", p.original_name), &p.sha256, p.size_bytes)?;
+        serde_json::from_str::<Vec<String>>(&p.tags_json)
+            .map_err(|e| format!("photo {}: its tags cannot be read: {e}", p.original_name))?;
         if let Some(v) = &p.vehicle_uuid
             && !vehicles.contains(v.as_str())
         {
@@ -699,9 +740,7 @@ fn check_manifest(m: &Manifest, blobs: &BTreeMap<String, Vec<u8>>) -> std::resul
         }
     }
     for r in &c.reports {
-        if !blobs.contains_key(&r.pdf_sha256) {
-            return Err(format!("report '{}': its PDF is not in the archive", r.title));
-        }
+        sized(format!("report '{}' (its PDF)", r.title), &r.pdf_sha256, r.size_bytes)?;
         if let Some(u) = &r.run_uuid
             && !runs.contains(u.as_str())
         {

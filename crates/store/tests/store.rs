@@ -590,6 +590,42 @@ async fn records_of_another_case_are_refused_and_the_same_picture_is_present() {
     assert_eq!(s2.case_detail("X-1").await.expect("case").photos.len(), 3);
 }
 
+/// What the store reads back from a case must be readable when it comes in: an archive whose
+/// vehicle overrides or photo tags are not what they should be, whose records' sizes are not
+/// their bytes', whose identifiers are not uuids or whose status is written otherwise is refused
+/// with the record named, and nothing is written. (Before, such overrides made the imported case
+/// unreadable, tags read as none, and a uuid with a character across its 8th byte panicked the
+/// overlay's title.)
+#[tokio::test]
+async fn an_archive_with_unreadable_records_is_refused_naming_the_record() {
+    let d = dir();
+    let s1 = open(&d.path().join("one.sqlite")).await;
+    a_case_with_everything(&s1, "M-1").await;
+    let a = d.path().join("m1.rcase");
+    s1.export_case("M-1", &a).await.expect("export");
+    let s2 = open(&d.path().join("two.sqlite")).await;
+    let before = s2.verify_audit().await.expect("verify").entries;
+    type Edit = fn(&mut serde_json::Value);
+    let edits: [(Edit, &str); 6] = [
+        (|m| m["content"]["vehicles"][0]["overrides_json"] = "{\"mass\": 1}".into(), "vehicle 'A': its overrides"),
+        (|m| m["content"]["photos"][1]["tags_json"] = "site".into(), "photo p1.jpg: its tags"),
+        (|m| m["content"]["photos"][2]["size_bytes"] = 5.into(), "photo p2.jpg: the record says 5 bytes"),
+        (|m| m["content"]["reports"][0]["size_bytes"] = 1.into(), "report 'Gutachten' (its PDF): the record says 1"),
+        (|m| m["content"]["runs"][0]["uuid"] = "ab€cdefgh".into(), "'ab€cdefgh' is not a uuid"),
+        (|m| m["content"]["case"]["status"] = " open".into(), "status ' open' is not written as"),
+    ];
+    for (k, (edit, want)) in edits.into_iter().enumerate() {
+        let bad = d.path().join(format!("bad{k}.rcase"));
+        edited_archive(&a, &bad, edit);
+        let e = s2.import_archive(&bad).await.expect_err("refused").to_string();
+        assert!(e.contains(&format!("bad{k}.rcase")) && e.contains(want) && e.contains("nothing was imported"), "{e}");
+    }
+    let all = CaseFilter { include_archived: true, ..CaseFilter::default() };
+    assert!(s2.list_cases(&all).await.expect("list").is_empty());
+    assert_eq!(s2.verify_audit().await.expect("verify").entries, before);
+    s2.import_archive(&a).await.expect("the archive as written is fine");
+}
+
 fn foreign_zip(dir: &Path) -> PathBuf {
     use std::io::Write;
     let p = dir.join("holiday.rcase");
