@@ -28,6 +28,11 @@ pub const ARCHIVE_FORMAT: &str = "recontour-case-archive/1";
 const MAX_MANIFEST_BYTES: u64 = 512 << 20;
 /// Largest single blob read from an archive.
 const MAX_BLOB_BYTES: u64 = 1 << 30;
+/// Largest sum of an archive's blobs that an import reads: they are held in memory until the
+/// transaction writes them, and a small archive of highly compressed entries can declare many
+/// gigabytes (each within [`MAX_BLOB_BYTES`]), which ended in the allocator's abort, not an error.
+/// A case of a hundred 12 MP photos and its reports is about 1 GB.
+const MAX_ARCHIVE_CONTENT_BYTES: u64 = 4 << 30;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -599,6 +604,14 @@ type ReadArchive = (Manifest, BTreeMap<String, Vec<u8>>, String);
 
 /// Reads the manifest and every blob, checking each blob's hash. Errors are messages for the user.
 fn read_archive(path: &Path) -> std::result::Result<ReadArchive, String> {
+    let len = std::fs::metadata(path).map_err(|e| format!("cannot read: {e}"))?.len();
+    if len > MAX_ARCHIVE_CONTENT_BYTES + MAX_MANIFEST_BYTES {
+        return Err(format!(
+            "the file is {:.1} GB, more than this program imports at once ({} GB)",
+            len as f64 / 1e9,
+            MAX_ARCHIVE_CONTENT_BYTES >> 30
+        ));
+    }
     let bytes = std::fs::read(path).map_err(|e| format!("cannot read: {e}"))?;
     let archive_sha = sha256_hex(&bytes);
     if !bytes.starts_with(b"PK\x03\x04") {
@@ -628,6 +641,14 @@ fn read_archive(path: &Path) -> std::result::Result<ReadArchive, String> {
     }
     let manifest: Manifest =
         serde_json::from_value(value).map_err(|e| format!("the manifest does not hold together: {e}"))?;
+    let declared = manifest.content.blobs.iter().fold(0u64, |a, b| a.saturating_add(b.size.max(0) as u64));
+    if declared > MAX_ARCHIVE_CONTENT_BYTES {
+        return Err(format!(
+            "its photos and reports come to {:.1} GB, more than this program imports at once ({} GB)",
+            declared as f64 / 1e9,
+            MAX_ARCHIVE_CONTENT_BYTES >> 30
+        ));
+    }
     let mut blobs = BTreeMap::new();
     for b in &manifest.content.blobs {
         let mut f = zip

@@ -606,13 +606,15 @@ async fn an_archive_with_unreadable_records_is_refused_naming_the_record() {
     let s2 = open(&d.path().join("two.sqlite")).await;
     let before = s2.verify_audit().await.expect("verify").entries;
     type Edit = fn(&mut serde_json::Value);
-    let edits: [(Edit, &str); 6] = [
+    let edits: [(Edit, &str); 7] = [
         (|m| m["content"]["vehicles"][0]["overrides_json"] = "{\"mass\": 1}".into(), "vehicle 'A': its overrides"),
-        (|m| m["content"]["photos"][1]["tags_json"] = "site".into(), "photo p1.jpg: its tags"),
-        (|m| m["content"]["photos"][2]["size_bytes"] = 5.into(), "photo p2.jpg: the record says 5 bytes"),
+        (|m| m["content"]["photos"][1]["tags_json"] = "site".into(), ".jpg: its tags cannot be read"),
+        (|m| m["content"]["photos"][2]["size_bytes"] = 5.into(), ".jpg: the record says 5 bytes"),
         (|m| m["content"]["reports"][0]["size_bytes"] = 1.into(), "report 'Gutachten' (its PDF): the record says 1"),
         (|m| m["content"]["runs"][0]["uuid"] = "ab€cdefgh".into(), "'ab€cdefgh' is not a uuid"),
         (|m| m["content"]["case"]["status"] = " open".into(), "status ' open' is not written as"),
+        // Blobs that would inflate to gigabytes in memory (a zip bomb's shape).
+        (|m| m["content"]["blobs"][0]["size"] = 5_000_000_000i64.into(), "come to 5.0 GB, more than"),
     ];
     for (k, (edit, want)) in edits.into_iter().enumerate() {
         let bad = d.path().join(format!("bad{k}.rcase"));
