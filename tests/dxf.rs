@@ -262,6 +262,46 @@ fn arcs_with_absurd_or_many_turn_angles_are_read_without_looping() {
     assert_eq!(i.inner_loops, 1);
 }
 
+/// A hand-written R12 drawing with BLOCKS: `blocks` (name, body) and `entities` after a car's
+/// outline of four LINEs on layer CAR.
+fn with_blocks(blocks: &[(String, String)], entities: &str) -> String {
+    let mut s = String::from("0\nSECTION\n2\nBLOCKS\n");
+    for (name, body) in blocks {
+        s += &format!("0\nBLOCK\n8\n0\n2\n{name}\n70\n0\n10\n0\n20\n0\n30\n0\n3\n{name}\n{body}0\nENDBLK\n8\n0\n");
+    }
+    s += "0\nENDSEC\n0\nSECTION\n2\nENTITIES\n";
+    let pts = [(0.0, 0.0), (4000.0, 0.0), (4000.0, 1700.0), (0.0, 1700.0)];
+    for i in 0..4 {
+        let (a, b) = (pts[i], pts[(i + 1) % 4]);
+        s += &format!("0\nLINE\n8\nCAR\n10\n{}\n20\n{}\n11\n{}\n21\n{}\n", a.0, a.1, b.0, b.1);
+    }
+    s + entities + "0\nENDSEC\n0\nEOF\n"
+}
+
+fn insert(name: &str, x: f64, scale: f64) -> String {
+    format!("0\nINSERT\n8\n0\n2\n{name}\n10\n{x}\n20\n0\n30\n0\n41\n{scale}\n42\n{scale}\n43\n1\n")
+}
+
+/// Blocks inserted four times into each other twelve deep repeat one line 4^12 = 16.8 million
+/// times without adding a point (it is on another layer): refused by the count of entities
+/// visited, not followed for minutes. An insert whose scale takes a line beyond any drawing is
+/// skipped with the reason.
+#[test]
+fn inserts_that_expand_without_end_are_refused_and_absurd_scales_skipped() {
+    let mut blocks = vec![("L0".to_string(), "0\nLINE\n8\nOTHER\n10\n0\n20\n0\n11\n1\n21\n1\n".to_string())];
+    for k in 1..=12 {
+        let below = format!("L{}", k - 1);
+        blocks.push((format!("L{k}"), (0..4).map(|i| insert(&below, i as f64, 1.0)).collect()));
+    }
+    let m = err(with_blocks(&blocks, &insert("L12", 0.0, 1.0)).as_bytes(), &ImportOptions::default());
+    assert!(m.contains("expand to more than 2000000 entities"), "{m}");
+    let wheel = vec![("W".to_string(), "0\nLINE\n8\nCAR\n10\n0\n20\n0\n11\n1\n21\n1\n".to_string())];
+    let i = import(with_blocks(&wheel, &insert("W", 10.0, 1e300)).as_bytes(), "scaled.dxf", &ImportOptions::default())
+        .expect("read");
+    assert!((i.length_m - 4.0).abs() < 1e-12, "the outline is still found");
+    assert!(i.skipped.iter().any(|k| k.reason.contains("beyond 1e10")), "{:?}", i.skipped);
+}
+
 #[test]
 fn every_library_outline_survives_a_round_trip_through_dxf_within_1_mm() {
     let lib = Library::shipped().expect("library");

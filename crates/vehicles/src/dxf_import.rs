@@ -35,6 +35,12 @@ pub const MAX_FILE_BYTES: usize = 64 << 20;
 const MAX_INSERT_DEPTH: usize = 16;
 /// Most points a flattened drawing may produce; a drawing that needs more is refused.
 const MAX_POINTS: usize = 2_000_000;
+/// Most entities a drawing may expand to through its INSERTs (each repeat counts).
+const MAX_ENTITY_VISITS: usize = 2_000_000;
+/// Largest coordinate, in drawing units, once the inserts' transforms are applied: 10,000 km in
+/// millimetres. Beyond it a drawing is damaged, and grid cells of the join tolerance would
+/// leave the integers.
+const MAX_COORDINATE: f64 = 1e10;
 /// Plausible plan-view size of a road vehicle, metres (a bicycle to a long rigid truck).
 const VEHICLE_LENGTH_M: (f64, f64) = (1.0, 25.0);
 const VEHICLE_WIDTH_M: (f64, f64) = (0.4, 3.5);
@@ -241,12 +247,19 @@ pub fn import(bytes: &[u8], file: &str, opts: &ImportOptions) -> Result<Imported
         skipped: BTreeMap::new(),
         geometry_layers: BTreeMap::new(),
         points: 0,
+        visits: 0,
     };
     for e in drawing.entities() {
         fl.entity(e, &Affine::IDENTITY, None, 0, &mut Vec::new());
     }
     if fl.points > MAX_POINTS {
         return Err(fail(String::new(), format!("the drawing flattens to more than {MAX_POINTS} points")));
+    }
+    if fl.visits > MAX_ENTITY_VISITS {
+        return Err(fail(
+            String::new(),
+            format!("its blocks, inserted within each other, expand to more than {MAX_ENTITY_VISITS} entities"),
+        ));
     }
     let layer_names: Vec<String> = drawing.layers().map(|l| l.name.clone()).collect();
     if fl.pieces.is_empty() {
@@ -530,6 +543,8 @@ struct Flattener<'a> {
     /// Outline-geometry entities per layer, for messages about layers.
     geometry_layers: BTreeMap<String, usize>,
     points: usize,
+    /// Entities flattened so far, counting each time an INSERT repeats one.
+    visits: usize,
 }
 
 fn p2(p: &Point) -> V2 {
@@ -556,6 +571,11 @@ impl Flattener<'_> {
             return;
         }
         let pts: Vec<V2> = pts.into_iter().map(|p| xf.apply(p)).collect();
+        // The inserts' scales can take finite points beyond any drawing (or to infinity).
+        if pts.iter().any(|p| !(p.x.abs() <= MAX_COORDINATE && p.y.abs() <= MAX_COORDINATE)) {
+            self.skip(kind, "coordinates beyond 1e10 drawing units once inserted");
+            return;
+        }
         if pts.len() < 2 {
             self.skip(kind, "fewer than two points");
             return;
@@ -568,7 +588,10 @@ impl Flattener<'_> {
     /// Flattens `e` through `xf` (the transform of the inserts it sits in). `insert_layer` is the
     /// layer of the innermost insert: block entities on layer `0` take it, as in CAD programs.
     fn entity(&mut self, e: &Entity, xf: &Affine, insert_layer: Option<&str>, depth: usize, stack: &mut Vec<String>) {
-        if self.points > MAX_POINTS {
+        // Every visit counts, skipped or not: nested INSERTs of 2 × 2 arrays 16 deep repeat one
+        // entity on another layer 4^16 times without adding a point.
+        self.visits += 1;
+        if self.points > MAX_POINTS || self.visits > MAX_ENTITY_VISITS {
             return;
         }
         if e.common.is_in_paper_space {
@@ -900,7 +923,9 @@ impl Nurbs<'_> {
         let q1 = self.at(0.5 * (ua + um));
         let q3 = self.at(0.5 * (um + ub));
         let off = |q: V2| distance_to_segment(q, pa, pb);
-        if depth < 16 && (off(pm) > tol || off(q1) > tol || off(q3) > tol) {
+        // Within the points' budget: a spline of thousands of zigzag spans would otherwise refine
+        // each to 2^16 points before the budget is checked after it.
+        if depth < 16 && out.len() <= MAX_POINTS && (off(pm) > tol || off(q1) > tol || off(q3) > tol) {
             self.refine(ua, um, pa, tol, depth + 1, out);
             self.refine(um, ub, pm, tol, depth + 1, out);
         } else {
@@ -950,14 +975,27 @@ fn chain(pieces: &[Piece], tol: f64) -> Vec<Chain> {
         }
     }
     // Duplicate pieces (the same segment drawn twice) would make every end a junction of three.
+    // A duplicate has an end within `tol` of this piece's first point, so only the pieces with an
+    // end in the grid cells around it are compared (comparing each with every other took hours
+    // on an exploded drawing of half a million lines).
     let mut unique: Vec<&Piece> = Vec::new();
+    let mut by_cell: BTreeMap<(i64, i64), Vec<usize>> = BTreeMap::new();
     for p in open {
-        let dup = unique.iter().any(|q| {
-            let same = |a: &[V2], b: &[V2]| a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).norm() <= tol);
-            let rev: Vec<V2> = q.points.iter().rev().copied().collect();
-            same(&p.points, &q.points) || same(&p.points, &rev)
+        let (cx, cy) = grid_cell(p.points[0], tol);
+        let near = (-1..=1).flat_map(|dx| (-1..=1).map(move |dy| (cx.saturating_add(dx), cy.saturating_add(dy))));
+        let close = |(x, y): (&V2, &V2)| (x - y).norm() <= tol;
+        let dup = near.filter_map(|c| by_cell.get(&c)).flatten().any(|&k| {
+            let q = &unique[k].points;
+            q.len() == p.points.len()
+                && (p.points.iter().zip(q).all(close) || p.points.iter().zip(q.iter().rev()).all(close))
         });
         if !dup {
+            for end in [p.points[0], p.points[p.points.len() - 1]] {
+                let v = by_cell.entry(grid_cell(end, tol)).or_default();
+                if v.last() != Some(&unique.len()) {
+                    v.push(unique.len());
+                }
+            }
             unique.push(p);
         }
     }
@@ -1024,6 +1062,13 @@ fn chain(pieces: &[Piece], tol: f64) -> Vec<Chain> {
     out
 }
 
+/// The cell of a grid of `tol`-sized squares that `p` lies in: points within `tol` of each other
+/// lie in the same or neighbouring cells. (The casts saturate for coordinates beyond the integers,
+/// and neighbours are taken with saturating steps.)
+fn grid_cell(p: V2, tol: f64) -> (i64, i64) {
+    ((p.x / tol).floor() as i64, (p.y / tol).floor() as i64)
+}
+
 /// Cluster index of each point: points within `tol` of each other (transitively) share one.
 fn cluster_points(pts: &[V2], tol: f64) -> Vec<usize> {
     let mut parent: Vec<usize> = (0..pts.len()).collect();
@@ -1034,16 +1079,15 @@ fn cluster_points(pts: &[V2], tol: f64) -> Vec<usize> {
         }
         i
     }
-    let cell = |p: &V2| ((p.x / tol).floor() as i64, (p.y / tol).floor() as i64);
     let mut grid: BTreeMap<(i64, i64), Vec<usize>> = BTreeMap::new();
     for (i, p) in pts.iter().enumerate() {
-        grid.entry(cell(p)).or_default().push(i);
+        grid.entry(grid_cell(*p, tol)).or_default().push(i);
     }
     for (i, p) in pts.iter().enumerate() {
-        let (cx, cy) = cell(p);
+        let (cx, cy) = grid_cell(*p, tol);
         for dx in -1..=1 {
             for dy in -1..=1 {
-                if let Some(js) = grid.get(&(cx + dx, cy + dy)) {
+                if let Some(js) = grid.get(&(cx.saturating_add(dx), cy.saturating_add(dy))) {
                     for &j in js {
                         if j != i && (pts[j] - p).norm() <= tol {
                             let (a, b) = (find(&mut parent, i), find(&mut parent, j));
@@ -1118,6 +1162,31 @@ mod tests {
         assert!(c[0].closed);
         assert_eq!(c[0].points.len(), 4);
         assert!((signed_area(&c[0].points).abs() - 1.0).abs() < 1e-4);
+    }
+
+    /// Duplicates are found through the grid of ends: across a cell's edge, reversed, and only
+    /// when every point matches (a piece sharing its ends with another but not its middle stays).
+    #[test]
+    fn duplicates_are_found_across_grid_cells() {
+        let tol = 1e-3;
+        let piece = |pts: &[V2]| Piece { points: pts.to_vec(), closed: false, layer: "L".into() };
+        let (a, b, c) = (V2::new(0.9999999, 0.0), V2::new(1.0, 0.5), V2::new(0.0, 1.0));
+        let shifted = |p: V2| p + V2::new(2e-7, 0.0); // from cell 999 into cell 1000
+        let pieces = vec![
+            piece(&[a, b]),
+            piece(&[b, c]),
+            piece(&[c, a]),
+            piece(&[shifted(a), shifted(b)]),
+            piece(&[shifted(b), shifted(a)]),
+            piece(&[c, V2::new(0.5, 0.6), a]),
+        ];
+        let c = chain(&pieces, tol);
+        // The two copies of a–b are dropped; the bent c–a is not a copy of the straight one, so
+        // the ends at c and a are junctions of three and nothing closes.
+        assert_eq!(c.iter().map(|c| c.pieces).sum::<usize>(), 4, "{c:?}");
+        let without_bent = chain(&pieces[..5], tol);
+        assert_eq!(without_bent.len(), 1);
+        assert!(without_bent[0].closed && without_bent[0].pieces == 3, "{without_bent:?}");
     }
 
     #[test]
