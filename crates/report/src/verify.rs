@@ -44,7 +44,43 @@ fn name_of(o: &Object) -> String {
     }
 }
 
-fn collect(doc: &lopdf::Document, node: &lopdf::Dictionary, out: &mut Vec<(String, Vec<u8>)>) -> lopdf::Result<()> {
+/// Deepest name tree followed: a report's has one level, and a tree whose kids lead back to
+/// themselves (a loop in a crafted file) overflowed the stack, which aborts the program.
+const MAX_NAME_TREE_DEPTH: usize = 32;
+
+fn collect(
+    doc: &lopdf::Document,
+    node: &lopdf::Dictionary,
+    depth: usize,
+    out: &mut Vec<(String, Vec<u8>)>,
+) -> Result<(), String> {
+    if depth > MAX_NAME_TREE_DEPTH {
+        return Err(format!("the tree of attached files is nested deeper than {MAX_NAME_TREE_DEPTH} (or loops)"));
+    }
+    collect_node(doc, node, depth, out).map_err(|e| match e {
+        Nested::Pdf(e) => format!("an attachment cannot be read: {e}"),
+        Nested::Other(m) => m,
+    })
+}
+
+/// An error of [`collect`]: the PDF reader's, or one of its own from a deeper level.
+enum Nested {
+    Pdf(lopdf::Error),
+    Other(String),
+}
+
+impl From<lopdf::Error> for Nested {
+    fn from(e: lopdf::Error) -> Self {
+        Nested::Pdf(e)
+    }
+}
+
+fn collect_node(
+    doc: &lopdf::Document,
+    node: &lopdf::Dictionary,
+    depth: usize,
+    out: &mut Vec<(String, Vec<u8>)>,
+) -> Result<(), Nested> {
     if let Ok(arr) = node.get_deref(b"Names", doc).and_then(Object::as_array) {
         for pair in arr.chunks(2) {
             if pair.len() < 2 {
@@ -58,7 +94,7 @@ fn collect(doc: &lopdf::Document, node: &lopdf::Dictionary, out: &mut Vec<(Strin
     }
     if let Ok(kids) = node.get_deref(b"Kids", doc).and_then(Object::as_array) {
         for k in kids {
-            collect(doc, doc.dereference(k)?.1.as_dict()?, out)?;
+            collect(doc, doc.dereference(k)?.1.as_dict()?, depth + 1, out).map_err(Nested::Other)?;
         }
     }
     Ok(())
@@ -66,7 +102,7 @@ fn collect(doc: &lopdf::Document, node: &lopdf::Dictionary, out: &mut Vec<(Strin
 
 /// The files attached to a PDF, by name.
 pub fn attachments(pdf: &[u8]) -> Result<Vec<(String, Vec<u8>)>, String> {
-    let doc = lopdf::Document::load_mem(pdf).map_err(|e| format!("not a readable PDF: {e}"))?;
+    let doc = guarded(|| lopdf::Document::load_mem(pdf))?.map_err(|e| format!("not a readable PDF: {e}"))?;
     let tree = doc
         .catalog()
         .and_then(|c| c.get_deref(b"Names", &doc))
@@ -77,14 +113,22 @@ pub fn attachments(pdf: &[u8]) -> Result<Vec<(String, Vec<u8>)>, String> {
             "the PDF has no attached files (not a Recontour report, or its attachments were removed)".to_string()
         })?;
     let mut out = Vec::new();
-    collect(&doc, tree, &mut out).map_err(|e| format!("an attachment cannot be read: {e}"))?;
+    collect(&doc, tree, 0, &mut out)?;
     Ok(out)
+}
+
+/// `f`, with a panic of the PDF readers (lopdf and printpdf's parser, on crafted files) turned
+/// into an error: the file is the user's, and a report that cannot be read is a finding, not a
+/// crash. (The DXF import guards its parser the same way.)
+fn guarded<T>(f: impl FnOnce() -> T) -> Result<T, String> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f))
+        .map_err(|_| "not a readable PDF (its structure made the PDF reader fail)".to_string())
 }
 
 /// The text of every page, concatenated (printpdf's parser decodes the embedded font's ToUnicode).
 fn page_text(pdf: &[u8]) -> Result<String, String> {
     let mut w = Vec::new();
-    let doc = printpdf::PdfDocument::parse(pdf, &printpdf::PdfParseOptions::default(), &mut w)
+    let doc = guarded(|| printpdf::PdfDocument::parse(pdf, &printpdf::PdfParseOptions::default(), &mut w))?
         .map_err(|e| format!("the pages cannot be read: {e}"))?;
     Ok(doc.extract_text().into_iter().flatten().collect::<Vec<_>>().join(""))
 }
@@ -216,4 +260,39 @@ pub fn verify(pdf: &[u8]) -> Result<Verification, String> {
         Err(e) => checks.push(Check { name: "re-running the attached scenario".into(), ok: false, detail: e }),
     }
     Ok(Verification { manifest, checks })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lopdf::{Dictionary, Document, Object, Stream, dictionary};
+
+    /// A PDF whose tree of attached files has a kid that is the tree itself: refused with the
+    /// reason (it recursed until the stack overflowed), and one level of the same tree is read.
+    #[test]
+    fn a_looping_tree_of_attachments_is_refused_not_a_stack_overflow() {
+        let build = |looped: bool| {
+            let mut doc = Document::with_version("1.7");
+            let file = doc.add_object(Stream::new(dictionary! {}, b"{}".to_vec()));
+            let spec = doc.add_object(dictionary! { "Type" => "Filespec", "EF" => dictionary! { "F" => file } });
+            let tree = doc.new_object_id();
+            let mut node = Dictionary::new();
+            node.set("Names", vec![Object::string_literal("a.json"), Object::Reference(spec)]);
+            if looped {
+                node.set("Kids", vec![Object::Reference(tree)]);
+            }
+            doc.objects.insert(tree, Object::Dictionary(node));
+            let pages = doc.add_object(dictionary! { "Type" => "Pages", "Kids" => vec![], "Count" => 0 });
+            let names = dictionary! { "EmbeddedFiles" => tree };
+            let catalog = doc.add_object(dictionary! { "Type" => "Catalog", "Pages" => pages, "Names" => names });
+            doc.trailer.set("Root", catalog);
+            let mut bytes = Vec::new();
+            doc.save_to(&mut bytes).expect("save");
+            bytes
+        };
+        let one = attachments(&build(false)).expect("read");
+        assert_eq!(one, vec![("a.json".to_string(), b"{}".to_vec())]);
+        let e = attachments(&build(true)).expect_err("refused");
+        assert!(e.contains("nested deeper than 32"), "{e}");
+    }
 }
