@@ -100,7 +100,17 @@ impl Template {
             ));
         }
         match self.tree.pointer(pointer) {
-            Some(Value::Number(n)) => n.as_f64().ok_or_else(|| format!("{place}: '{pointer}' is not a finite number")),
+            Some(Value::Number(n)) => {
+                let v = n.as_f64().ok_or_else(|| format!("{place}: '{pointer}' is not a finite number"))?;
+                // A count (nodes_per_vehicle) reads whole numbers only: given a distribution,
+                // every sample failed to read, with a message that named no place.
+                if (n.is_i64() || n.is_u64()) && self.with(&[pointer], &[v + 0.5]).is_err() {
+                    return Err(format!(
+                        "{place}: '{pointer}' takes whole numbers only (a count), so it cannot be varied or fitted"
+                    ));
+                }
+                Ok(v)
+            }
             Some(other) => Err(format!(
                 "{place}: '{pointer}' is {} in the scenario, not a number",
                 match other {

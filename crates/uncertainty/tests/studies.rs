@@ -124,7 +124,8 @@ fn bad_specs_name_the_place() {
             { "path": "/vehicles/0/velocity/speed", "distribution": { "kind": "uniform", "min": 1, "max": 2 } },
             { "path": "/vehicles/0/id", "distribution": { "kind": "uniform", "min": 1, "max": 2 } },
             { "path": "/environment/road_friction", "distribution": { "kind": "uniform", "min": 2, "max": 1 } },
-            { "path": "environment/road_friction", "distribution": { "kind": "triangular", "min": 0.1, "max": 0.2 } }
+            { "path": "environment/road_friction", "distribution": { "kind": "triangular", "min": 0.1, "max": 0.2 } },
+            { "path": "/solver/nodes_per_vehicle", "distribution": { "kind": "uniform", "min": 40, "max": 60 } }
         ]
     }));
     let Err(StudyError::Input(e)) = montecarlo::run(&s, &bad, 10, 1, &Unmonitored) else { panic!("refused") };
@@ -133,6 +134,7 @@ fn bad_specs_name_the_place() {
     assert!(all.contains("parameters[1].path: '/vehicles/0/id' is a string"), "{all}");
     assert!(all.contains("parameters[2].distribution: min (2) is above max (1)"), "{all}");
     assert!(all.contains("parameters[3].path: 'environment/road_friction' is not a JSON Pointer"), "{all}");
+    assert!(all.contains("parameters[4].path: '/solver/nodes_per_vehicle' takes whole numbers only"), "{all}");
     let e = montecarlo::parse_spec(
         r#"{"format":"recontour-montecarlo/1","parameters":[{"path":"/x","distribution":{"kind":"beta"}}]}"#,
     )
