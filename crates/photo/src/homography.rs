@@ -130,6 +130,16 @@ pub fn fit(points: &[Correspondence]) -> Result<Fit, String> {
     }
     let h = vt.row(order[0]);
     let hn = Matrix3::new(h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7], h[8]);
+    // Three points on one line in one of the two sets, and four in general position in the
+    // other, fix a unique solution that is singular: it maps the plane onto a line. Its
+    // reprojection errors were infinite (and written as null in the overlay's record).
+    let sv = hn.singular_values();
+    if sv.min() < 1e-8 * sv.max() {
+        return Err(
+            "the points do not fix a homography: three or more of them lie on one line, in the photo or on the plane"
+                .into(),
+        );
+    }
     let tq_inv = tq.try_inverse().ok_or("degenerate photo points")?;
     let m = tq_inv * hn * tp;
     let homography = Homography::from_matrix(m).ok_or("the homography is singular")?;
@@ -138,6 +148,12 @@ pub fn fit(points: &[Correspondence]) -> Result<Fit, String> {
         let e_px = homography.to_photo(p.m).map_or(f64::INFINITY, |q| (q[0] - p.px[0]).hypot(q[1] - p.px[1]));
         let e_m = homography.to_plane(p.px).map_or(f64::INFINITY, |q| (q[0] - p.m[0]).hypot(q[1] - p.m[1]));
         errs.push(PointError { name: p.name.clone(), error_px: e_px, error_m: e_m });
+    }
+    if let Some(e) = errs.iter().find(|e| !(e.error_px.is_finite() && e.error_m.is_finite())) {
+        return Err(format!(
+            "point '{}' lies on the horizon of the fitted homography: the points do not fix one",
+            e.name
+        ));
     }
     let rms = (errs.iter().map(|e| e.error_px * e.error_px).sum::<f64>() / errs.len() as f64).sqrt();
     let max = errs.iter().map(|e| e.error_px).fold(0.0, f64::max);
@@ -159,6 +175,22 @@ mod tests {
             .enumerate()
             .map(|(i, &p)| Correspondence { name: format!("P{i}"), px: apply(m, p).expect("finite"), m: p })
             .collect()
+    }
+
+    /// Four plane points in general position with three of their clicks on one line (or the
+    /// other way round) are refused with the reason, not fitted to a homography that maps the
+    /// plane onto a line.
+    #[test]
+    fn three_clicks_on_a_line_are_refused() {
+        let plane = [[0.0, 0.0], [4.0, 0.2], [3.8, 1.7], [-0.3, 1.8]];
+        let clicks = [[100.0, 100.0], [200.0, 100.0], [300.0, 100.0], [150.0, 300.0]];
+        let corr = |m: &[[f64; 2]; 4], px: &[[f64; 2]; 4]| -> Vec<Correspondence> {
+            (0..4).map(|i| Correspondence { name: format!("P{i}"), px: px[i], m: m[i] }).collect()
+        };
+        for c in [corr(&plane, &clicks), corr(&clicks, &plane)] {
+            let e = fit(&c).expect_err("refused");
+            assert!(e.contains("on one line"), "{e}");
+        }
     }
 
     #[test]
