@@ -43,7 +43,8 @@ async fn open_store(path: &std::path::Path) -> Result<Store, String> {
         .or_else(|_| std::env::var("USER"))
         .unwrap_or_else(|_| "recontour-desktop".into());
     let (store, report) = Store::open(path, &actor).await.map_err(|e| e.to_string())?;
-    if report.created {
+    // A new database gets the demo case; one that has it gets whatever a seeding cut short left out.
+    if report.created || store.case(recontour_app::demo::DEMO_CASE).await.is_ok() {
         recontour_app::demo::seed_demo_case(&store).await.map_err(|e| format!("demo case: {e}"))?;
     }
     Ok(store)

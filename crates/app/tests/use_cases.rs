@@ -37,6 +37,21 @@ async fn the_demo_case_is_complete_and_its_run_is_the_engines() {
     assert!(store.verify_audit().await.expect("verify").problem.is_none());
 }
 
+/// A seeding cut short after the case (or after one vehicle) is completed by the next, and a
+/// complete demo case is left as it is.
+#[tokio::test]
+async fn a_demo_case_that_a_seeding_left_incomplete_is_completed() {
+    let (_dir, store) = fresh().await;
+    let fields = recontour_store::CaseFields { title: "Demo".into(), ..Default::default() };
+    store.create_case(demo::DEMO_CASE, &fields).await.expect("case only");
+    demo::seed_demo_case(&store).await.expect("completed");
+    let d = store.case_detail(demo::DEMO_CASE).await.expect("demo case");
+    assert_eq!((d.vehicles.len(), d.scenarios.len(), d.runs.len()), (2, 1, 1));
+    let entries = store.verify_audit().await.expect("verify").entries;
+    demo::seed_demo_case(&store).await.expect("again");
+    assert_eq!(store.verify_audit().await.expect("verify").entries, entries, "nothing more written");
+}
+
 #[tokio::test]
 async fn an_impulse_check_is_recorded_beside_the_run_it_checks() {
     let (_dir, store) = fresh().await;

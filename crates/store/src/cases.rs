@@ -147,8 +147,16 @@ impl Store {
     /// Replaces the case's facts with `fields`; the audit entry lists what changed.
     pub async fn update_case(&self, case_number: &str, fields: &CaseFields) -> Result<Case> {
         check_fields(case_number, fields)?;
+        self.edit_case(case_number, |_| fields.clone()).await
+    }
+
+    /// Writes `edit(fields as stored)` in the transaction that reads them, so that an edit made
+    /// meanwhile (the app and the command line share the file) is neither undone nor lost.
+    async fn edit_case(&self, case_number: &str, edit: impl FnOnce(&CaseFields) -> CaseFields) -> Result<Case> {
         let mut tx = self.begin().await?;
         let old = read_case(&mut tx, case_number).await?;
+        let new = edit(&old.fields);
+        let fields = &new;
         let diff = changes(&old.fields, fields);
         if diff.as_object().is_some_and(|o| o.is_empty()) {
             return Ok(old);
@@ -187,10 +195,10 @@ impl Store {
     }
 
     /// Sets the case's status to archived: kept whole, out of the default lists.
+    /// (Read and written in one transaction: read first and written after, an edit made in
+    /// between was undone.)
     pub async fn archive_case(&self, case_number: &str) -> Result<Case> {
-        let mut f = self.case(case_number).await?.fields;
-        f.status = CaseStatus::Archived;
-        self.update_case(case_number, &f).await
+        self.edit_case(case_number, |f| CaseFields { status: CaseStatus::Archived, ..f.clone() }).await
     }
 
     pub async fn case(&self, case_number: &str) -> Result<Case> {
