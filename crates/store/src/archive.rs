@@ -225,11 +225,16 @@ impl Store {
     /// Writes the case and everything it references to `path` (whole or not at all). Returns the
     /// SHA-256 of the archive file.
     pub async fn export_case(&self, case_number: &str, path: &Path) -> Result<String> {
-        let mut conn = self.pool.acquire().await?;
-        let content = self.content_of(&mut conn, case_number).await?;
-        let audit = self.audit_of(&mut conn, Some(&content.case.uuid)).await?;
+        // The records, the audit trail and its head from one snapshot (a read transaction): read
+        // one after another, a run that the app recorded in between could be in the archive
+        // without its scenario, which the import then refused. The blobs they name are read
+        // after it: they are content-addressed and never change or go.
+        let mut snap = self.pool.begin().await?;
+        let content = self.content_of(&mut snap, case_number).await?;
+        let audit = self.audit_of(&mut snap, Some(&content.case.uuid)).await?;
         let head: Option<String> =
-            sqlx::query_scalar("SELECT value FROM meta WHERE key = 'audit_head'").fetch_optional(&mut *conn).await?;
+            sqlx::query_scalar("SELECT value FROM meta WHERE key = 'audit_head'").fetch_optional(&mut *snap).await?;
+        snap.rollback().await?;
         let manifest = Manifest {
             format: ARCHIVE_FORMAT.into(),
             exported_at: now(),
