@@ -154,8 +154,28 @@ pub async fn save_stored(store: &Store, case: &str, report_uuid: &str, path: &st
     let dir = path.parent().filter(|d| d.is_dir()).ok_or_else(|| bad("the folder does not exist"))?;
     let tmp =
         dir.join(format!(".{}.part", path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()));
-    std::fs::write(&tmp, &pdf).map_err(|e| bad(&format!("cannot write: {e}")))?;
-    std::fs::rename(&tmp, path).map_err(|e| {
+    let written = (|| {
+        use std::io::Write;
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(&pdf)?;
+        // On the disk before it takes the name: a crash after the rename must not leave an empty file.
+        f.sync_all()
+    })();
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(bad(&format!("cannot write: {e}")));
+    }
+    // A hard link takes the name only if no file has it (a rename would replace one that
+    // appeared since the check above); where the file system has no links (FAT on a USB stick),
+    // the rename.
+    let named = match std::fs::hard_link(&tmp, path) {
+        Ok(()) => std::fs::remove_file(&tmp).or(Ok(())),
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+            Err(std::io::Error::new(e.kind(), "a file of that name appeared meanwhile; choose another name"))
+        }
+        Err(_) => std::fs::rename(&tmp, path),
+    };
+    named.map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
         bad(&format!("cannot write: {e}"))
     })

@@ -189,6 +189,29 @@ async fn a_report_stands_up_to_the_readers_tools() {
     assert_eq!(d.reports.len(), 1);
 }
 
+/// A recorded report is saved whole under a new name and never over a file: a second save to the
+/// same name is refused, and the temporary part file is gone either way.
+#[tokio::test]
+async fn a_saved_report_is_the_stored_one_and_never_replaces_a_file() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let store = demo_store(dir.path(), "saver").await;
+    let r = reports::build_report(&store, demo::DEMO_CASE, None, Paper::A4, None, true).await.expect("report");
+    let rec = r.report.expect("recorded");
+    let out = dir.path().join("Gutachten.pdf");
+    reports::save_stored(&store, demo::DEMO_CASE, &rec.uuid, &out).await.expect("saved");
+    assert_eq!(std::fs::read(&out).expect("read"), r.pdf, "the stored bytes");
+    std::fs::write(&out, b"the expert's own edit").expect("overwrite by hand");
+    let e = reports::save_stored(&store, demo::DEMO_CASE, &rec.uuid, &out).await.expect_err("refused").to_string();
+    assert!(e.contains("exists already"), "{e}");
+    assert_eq!(std::fs::read(&out).expect("read"), b"the expert's own edit", "left alone");
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .expect("dir")
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".part"))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+}
+
 #[tokio::test]
 async fn letter_paper_is_letter() {
     let dir = tempfile::tempdir().expect("tmp");
