@@ -7,7 +7,7 @@ use sqlx::SqliteConnection;
 use crate::audit::Change;
 use crate::{
     CasePhoto, CaseVehicle, NewPhoto, NewRun, NewVehicle, PhotoImport, Report, Result, Run, ScenarioVersion, Store,
-    StoreError, case_id, new_uuid, now, sha256_hex,
+    StoreError, case_id, new_uuid, now, sha256_hex, touch_case,
 };
 
 #[derive(sqlx::FromRow)]
@@ -173,6 +173,7 @@ impl Store {
         self.log(&mut tx, Change { action: "add", entity: "vehicle", entity_uuid: Some(&uuid), case_uuid: Some(&case_uuid), detail: json!({ "label": v.label, "vehicle_id": v.vehicle.id, "library_id": v.library_id,
                                 "library_sha256": v.library_sha256, "overrides": v.overrides, "plate": v.plate,
                                 "vin": v.vin, "party": v.party, "vehicle_sha256": sha256_hex(vehicle_json.as_bytes()) }) }).await?;
+        touch_case(&mut tx, cid).await?;
         self.commit(tx).await?;
         self.vehicles_of(&mut *self.pool.acquire().await?, &case_uuid)
             .await?
@@ -211,6 +212,9 @@ impl Store {
         let mut out = Vec::with_capacity(photos.len());
         for p in photos {
             out.push(self.add_photo(&mut tx, case_number, cid, &case_uuid, p).await?);
+        }
+        if out.iter().any(|i| !i.already_in_case) {
+            touch_case(&mut tx, cid).await?;
         }
         self.commit(tx).await?;
         Ok(out)
@@ -386,6 +390,7 @@ impl Store {
             },
         )
         .await?;
+        touch_case(&mut tx, cid).await?;
         self.commit(tx).await?;
         Ok((ScenarioVersion { uuid, name: name.into(), version, sha256: sha, created_at: t }, true))
     }
@@ -492,6 +497,7 @@ impl Store {
             .bind(&uuid)
             .fetch_one(&mut *tx)
             .await?;
+        touch_case(&mut tx, cid).await?;
         self.commit(tx).await?;
         Ok(run)
     }
@@ -576,6 +582,7 @@ impl Store {
             .bind(&uuid)
             .fetch_one(&mut *tx)
             .await?;
+        touch_case(&mut tx, cid).await?;
         self.commit(tx).await?;
         Ok(rep)
     }

@@ -346,6 +346,15 @@ async fn check_ours(conn: &mut SqliteConnection, tables: &[String], path: &str) 
 }
 
 /// The case's row id, or [`StoreError::NoCase`].
+/// Marks case `cid` as changed now: the case list shows the latest change first, and adding a
+/// vehicle, a photo, a scenario version, a run or a report changes the case as much as editing
+/// its facts (before, only an edit of the facts moved it up). An archive's import keeps the
+/// archive's time, which is that case's last change.
+pub(crate) async fn touch_case(conn: &mut SqliteConnection, cid: i64) -> Result<()> {
+    sqlx::query("UPDATE cases SET updated_at = ? WHERE id = ?").bind(now()).bind(cid).execute(conn).await?;
+    Ok(())
+}
+
 async fn case_id(conn: &mut SqliteConnection, number: &str) -> Result<(i64, String)> {
     sqlx::query_as::<_, (i64, String)>("SELECT id, uuid FROM cases WHERE case_number = ?")
         .bind(number)

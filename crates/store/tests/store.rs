@@ -659,6 +659,18 @@ async fn the_list_shows_the_latest_change_first_and_its_limit_takes_the_first_ro
     assert_eq!(rows[0].updated_at, edited.updated_at);
     let limited = s.list_cases(&CaseFilter { limit: Some(3), ..CaseFilter::default() }).await.expect("limited");
     assert_eq!(limited, rows[..3].to_vec(), "the limit keeps the first rows of the full list");
+    // Content changes a case as much as its facts: a photo added to O-7 brings it to the top, and
+    // the same photo again (nothing added) leaves the order.
+    let b = vec![9u8; 700];
+    s.import_photo("O-7", &photo(&b)).await.expect("photo");
+    let rows = s.list_cases(&CaseFilter::default()).await.expect("list");
+    assert_eq!(rows[0].case_number, "O-7");
+    let at = rows[0].updated_at.clone();
+    s.import_photo("O-7", &photo(&b)).await.expect("again");
+    s.update_case("O-5", &CaseFields { title: "edited".into(), ..fields("O-5") }).await.expect("edit");
+    let rows = s.list_cases(&CaseFilter::default()).await.expect("list");
+    assert_eq!((rows[0].case_number.as_str(), rows[1].case_number.as_str()), ("O-5", "O-7"));
+    assert_eq!(rows[1].updated_at, at, "nothing added, no change");
 }
 
 #[tokio::test]
