@@ -180,9 +180,8 @@ async fn run_scenario(
     scenario_json: String,
     on_progress: Channel<Progress>,
 ) -> Res<RunView> {
-    state.cancel.store(false, Ordering::Relaxed);
     let store = state.store.clone();
-    let mut observer = ChannelObserver { channel: on_progress, cancel: state.cancel.clone(), last: None };
+    let mut observer = ChannelObserver { channel: on_progress, cancel: state.runs.start(), last: None };
     let outcome = tauri::async_runtime::spawn_blocking(move || {
         tauri::async_runtime::block_on(recontour_app::run_scenario(
             &store,
@@ -242,9 +241,8 @@ async fn run_montecarlo(
     on_progress: Channel<StudyProgress>,
 ) -> Res<Study<McResult>> {
     let spec = recontour_uncertainty::montecarlo::parse_spec(&spec_json).map_err(spec_error)?;
-    state.cancel.store(false, Ordering::Relaxed);
     let store = state.store.clone();
-    let monitor = ChannelMonitor { channel: on_progress, cancel: state.cancel.clone(), last: Default::default() };
+    let monitor = ChannelMonitor { channel: on_progress, cancel: state.runs.start(), last: Default::default() };
     tauri::async_runtime::spawn_blocking(move || {
         tauri::async_runtime::block_on(recontour_app::studies::montecarlo(
             &store,
@@ -272,9 +270,8 @@ async fn run_fit(
     on_progress: Channel<StudyProgress>,
 ) -> Res<Study<FitResult>> {
     let spec = recontour_uncertainty::fit::parse_spec(&spec_json).map_err(spec_error)?;
-    state.cancel.store(false, Ordering::Relaxed);
     let store = state.store.clone();
-    let monitor = ChannelMonitor { channel: on_progress, cancel: state.cancel.clone(), last: Default::default() };
+    let monitor = ChannelMonitor { channel: on_progress, cancel: state.runs.start(), last: Default::default() };
     tauri::async_runtime::spawn_blocking(move || {
         tauri::async_runtime::block_on(recontour_app::studies::fit(
             &store,
@@ -296,7 +293,7 @@ async fn get_study(state: State<'_, AppState>, run_uuid: String) -> Res<StudyVie
 
 #[tauri::command(rename_all = "snake_case")]
 fn cancel_run(state: State<'_, AppState>) {
-    state.cancel.store(true, Ordering::Relaxed);
+    state.runs.cancel_all();
 }
 
 #[tauri::command(rename_all = "snake_case")]

@@ -11,8 +11,8 @@ pub mod bindings;
 pub mod commands;
 
 use std::path::PathBuf;
-use std::sync::Arc;
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, Weak};
 
 use recontour_store::Store;
 use tauri::Manager;
@@ -20,10 +20,35 @@ use tauri::Manager;
 /// What every command can reach.
 pub struct AppState {
     pub store: Store,
-    /// Set by `cancel_run`; the running simulation's observer reads it after every step.
-    pub cancel: Arc<AtomicBool>,
+    /// The runs under way, which `cancel_run` stops.
+    pub runs: Runs,
     /// Display copies of photos already made (thumbnails of the case page, overlay backgrounds).
     pub photo_copies: recontour_app::photos::DisplayCache,
+}
+
+/// The cancel flags of the runs and studies under way, one each; their observers read them
+/// after every step. `cancel_run` sets every one (a page has one Cancel button, for what it
+/// started). With one flag for all, which every start cleared, a cancel sent to a study just
+/// before another run began was lost, and the study ran on and was recorded.
+#[derive(Default)]
+pub struct Runs(Mutex<Vec<Weak<AtomicBool>>>);
+
+impl Runs {
+    /// A new run's flag (the list forgets those of runs that ended).
+    pub fn start(&self) -> Arc<AtomicBool> {
+        let flag = Arc::new(AtomicBool::new(false));
+        let mut v = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        v.retain(|w| w.strong_count() > 0);
+        v.push(Arc::downgrade(&flag));
+        flag
+    }
+
+    /// Asks every run under way to stop.
+    pub fn cancel_all(&self) {
+        for f in self.0.lock().unwrap_or_else(|e| e.into_inner()).iter().filter_map(Weak::upgrade) {
+            f.store(true, Ordering::Relaxed);
+        }
+    }
 }
 
 /// Where the case store lives: `RECONTOUR_DB` if set (the end-to-end tests use their own file),
@@ -57,7 +82,7 @@ pub fn run() {
             let path = database_path(app)?;
             let store = tauri::async_runtime::block_on(open_store(&path))
                 .map_err(|e| format!("cannot open the case store {}: {e}", path.display()))?;
-            app.manage(AppState { store, cancel: Arc::new(AtomicBool::new(false)), photo_copies: Default::default() });
+            app.manage(AppState { store, runs: Runs::default(), photo_copies: Default::default() });
             Ok(())
         })
         .invoke_handler(commands::handler())
@@ -65,5 +90,26 @@ pub fn run() {
     if let Err(e) = result {
         eprintln!("error: Recontour could not start: {e}");
         std::process::exit(1);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A cancel reaches every run under way and none that starts after it; a run that ended is
+    /// forgotten.
+    #[test]
+    fn a_cancel_reaches_the_runs_under_way_and_not_the_next() {
+        let runs = Runs::default();
+        let (study, sim) = (runs.start(), runs.start());
+        runs.cancel_all();
+        let next = runs.start();
+        assert!(study.load(Ordering::Relaxed) && sim.load(Ordering::Relaxed));
+        assert!(!next.load(Ordering::Relaxed), "a run started after the cancel goes on");
+        assert!(study.load(Ordering::Relaxed), "and the cancelled study stays cancelled");
+        drop((study, sim));
+        runs.start();
+        assert_eq!(runs.0.lock().expect("lock").len(), 2, "the ended runs are forgotten");
     }
 }
