@@ -135,15 +135,33 @@ impl Store {
         let json = serde_json::to_string(v).map_err(|e| StoreError::Invalid(e.to_string()))?;
         let sha = sha256_hex(json.as_bytes());
         let mut tx = self.begin().await?;
-        let origin: Option<String> = sqlx::query_scalar("SELECT origin FROM library_vehicles WHERE vehicle_id = ?")
-            .bind(&v.id)
-            .fetch_optional(&mut *tx)
-            .await?;
+        let before: Option<(String, String, String)> =
+            sqlx::query_as("SELECT origin, vehicle_json, sha256 FROM library_vehicles WHERE vehicle_id = ?")
+                .bind(&v.id)
+                .fetch_optional(&mut *tx)
+                .await?;
+        let origin = before.as_ref().map(|b| b.0.clone());
         if origin.as_deref() == Some("shipped") {
             return Err(StoreError::Invalid(format!(
                 "vehicle '{}': the id belongs to a shipped vehicle; give your vehicle its own id",
                 v.id
             )));
+        }
+        if let Some((_, _, old_sha)) = &before
+            && *old_sha == sha
+        {
+            // The same vehicle again: nothing changes, nothing to record.
+            let updated_at: String = sqlx::query_scalar("SELECT updated_at FROM library_vehicles WHERE vehicle_id = ?")
+                .bind(&v.id)
+                .fetch_one(&mut *tx)
+                .await?;
+            return Ok(LibraryRow {
+                vehicle: v.clone(),
+                origin: "user".into(),
+                sha256: sha,
+                retired: false,
+                updated_at,
+            });
         }
         let t = now();
         sqlx::query(
@@ -164,7 +182,15 @@ impl Store {
                 entity: "library_vehicle",
                 entity_uuid: Some(&v.id),
                 case_uuid: None,
-                detail: json!({ "origin": "user", "sha256": sha }),
+                // The state it replaces goes into the append-only log whole: the library keeps a
+                // vehicle's latest state only, and an expert must be able to say what a case's
+                // copy was made from (the cases keep their own copies).
+                detail: match &before {
+                    Some((_, old_json, old_sha)) => json!({ "origin": "user", "sha256": sha,
+                        "replaces": { "sha256": old_sha,
+                                      "vehicle": serde_json::from_str::<serde_json::Value>(old_json).unwrap_or(serde_json::Value::String(old_json.clone())) } }),
+                    None => json!({ "origin": "user", "sha256": sha }),
+                },
             },
         )
         .await?;

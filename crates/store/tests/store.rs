@@ -765,6 +765,19 @@ async fn user_vehicles_live_beside_the_shipped_library() {
     unsourced.id = "no-sources".into();
     unsourced.sources.clear();
     assert!(s.save_user_vehicle(&unsourced).await.is_err());
+    // A new state of it replaces the library's, and the one it replaces is kept in the audit
+    // log whole; the same state again records nothing.
+    let first = serde_json::to_value(&mine).expect("json");
+    mine.mass_kg = 1402.0;
+    s.save_user_vehicle(&mine).await.expect("new state");
+    let entries = s.audit(None).await.expect("audit");
+    let last = entries.last().expect("an entry");
+    assert_eq!((last.action.as_str(), last.entity.as_str()), ("update", "library_vehicle"));
+    assert_eq!(last.detail["replaces"]["vehicle"], first, "the replaced state, whole");
+    let n = entries.len();
+    s.save_user_vehicle(&mine).await.expect("same again");
+    assert_eq!(s.audit(None).await.expect("audit").len(), n, "nothing to record");
+    assert_eq!(s.library().await.expect("lib").get("golf-of-the-client").expect("there").vehicle.mass_kg, 1402.0);
     // Reopening leaves user vehicles alone and finds the shipped library unchanged.
     let p = s.path().to_path_buf();
     s.close().await;
