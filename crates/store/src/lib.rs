@@ -322,9 +322,28 @@ impl Store {
 /// build: an SQLite file with tables but no migration history belongs to another program.
 async fn check_ours(conn: &mut SqliteConnection, tables: &[String], path: &str) -> Result<Vec<i64>> {
     let applied: Vec<i64> = if tables.iter().any(|t| t == "_sqlx_migrations") {
-        sqlx::query_scalar("SELECT version FROM _sqlx_migrations WHERE success = 1 ORDER BY version")
-            .fetch_all(&mut *conn)
-            .await?
+        let rows: Vec<(i64, Vec<u8>)> =
+            sqlx::query_as("SELECT version, checksum FROM _sqlx_migrations WHERE success = 1 ORDER BY version")
+                .fetch_all(&mut *conn)
+                .await?;
+        // Another program that uses sqlx has a migration history too: ours starts with our first
+        // migration, as this build has it (a migration never changes once shipped). Without this
+        // check a foreign file was reported as written by a newer Recontour, or switched to WAL
+        // and backed up before sqlx failed on it.
+        let first = MIGRATOR.iter().min_by_key(|m| m.version);
+        let empty = rows.is_empty() && tables.iter().all(|t| t == "_sqlx_migrations");
+        let ours = empty
+            || first.is_some_and(|m| rows.iter().any(|(v, c)| *v == m.version && c[..] == m.checksum[..]))
+                && ["meta", "cases"].iter().all(|t| tables.iter().any(|x| x == t));
+        if !ours {
+            return Err(StoreError::Open {
+                path: path.to_string(),
+                message: "an SQLite database of another program (its migration history is not a Recontour case \
+                          store's); nothing was changed"
+                    .into(),
+            });
+        }
+        rows.into_iter().map(|(v, _)| v).collect()
     } else if tables.is_empty() {
         Vec::new()
     } else {
@@ -345,7 +364,6 @@ async fn check_ours(conn: &mut SqliteConnection, tables: &[String], path: &str) 
     Ok(applied)
 }
 
-/// The case's row id, or [`StoreError::NoCase`].
 /// Marks case `cid` as changed now: the case list shows the latest change first, and adding a
 /// vehicle, a photo, a scenario version, a run or a report changes the case as much as editing
 /// its facts (before, only an edit of the facts moved it up). An archive's import keeps the
@@ -355,6 +373,7 @@ pub(crate) async fn touch_case(conn: &mut SqliteConnection, cid: i64) -> Result<
     Ok(())
 }
 
+/// The case's row id, or [`StoreError::NoCase`].
 async fn case_id(conn: &mut SqliteConnection, number: &str) -> Result<(i64, String)> {
     sqlx::query_as::<_, (i64, String)>("SELECT id, uuid FROM cases WHERE case_number = ?")
         .bind(number)

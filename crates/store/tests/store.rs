@@ -144,6 +144,28 @@ async fn foreign_damaged_and_newer_files_are_refused_and_left_alone() {
     let e = Store::open(&p, "t").await.expect_err("refused").to_string();
     assert!(e.contains("not a Recontour case store") && e.contains("invoices"), "{e}");
     assert!(std::fs::read(&p).expect("bytes") == before, "nothing was changed");
+    // Another program that keeps an sqlx migration history of its own.
+    let p = d.path().join("sqlx-app.sqlite");
+    {
+        let mut c =
+            sqlx::SqliteConnection::connect(&format!("sqlite://{}?mode=rwc", p.display())).await.expect("create");
+        for q in [
+            "CREATE TABLE _sqlx_migrations (version BIGINT PRIMARY KEY, description TEXT NOT NULL, installed_on \
+             TIMESTAMP NOT NULL DEFAULT CURRENT_TIMESTAMP, success BOOLEAN NOT NULL, checksum BLOB NOT NULL, \
+             execution_time BIGINT NOT NULL)",
+            "INSERT INTO _sqlx_migrations VALUES (20240101120000, 'orders', '2024-01-01', 1, x'0102', 5)",
+            "CREATE TABLE orders (id INTEGER PRIMARY KEY)",
+        ] {
+            sqlx::query(q).execute(&mut c).await.expect("foreign schema");
+        }
+        c.close().await.expect("close");
+    }
+    let before = std::fs::read(&p).expect("bytes");
+    let e = Store::open(&p, "t").await.expect_err("refused").to_string();
+    assert!(e.contains("sqlx-app.sqlite") && e.contains("another program") && !e.contains("newer"), "{e}");
+    assert!(std::fs::read(&p).expect("bytes") == before, "nothing was changed");
+    let backups = std::fs::read_dir(d.path()).expect("dir").filter_map(|e| e.ok());
+    assert!(!backups.into_iter().any(|e| e.file_name().to_string_lossy().starts_with("sqlx-app.sqlite.")), "no backup");
     // Written by a newer Recontour.
     let p = d.path().join("newer.sqlite");
     open(&p).await.close().await;
