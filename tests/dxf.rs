@@ -293,7 +293,9 @@ fn inserts_that_expand_without_end_are_refused_and_absurd_scales_skipped() {
         let below = format!("L{}", k - 1);
         blocks.push((format!("L{k}"), (0..4).map(|i| insert(&below, i as f64, 1.0)).collect()));
     }
-    let m = err(with_blocks(&blocks, &insert("L12", 0.0, 1.0)).as_bytes(), &ImportOptions::default());
+    // The outline's layer only: the repeated line on OTHER is skipped and adds no point.
+    let car = ImportOptions { layers: vec!["CAR".into()], ..ImportOptions::default() };
+    let m = err(with_blocks(&blocks, &insert("L12", 0.0, 1.0)).as_bytes(), &car);
     assert!(m.contains("expand to more than 2000000 entities"), "{m}");
     let wheel = vec![("W".to_string(), "0\nLINE\n8\nCAR\n10\n0\n20\n0\n11\n1\n21\n1\n".to_string())];
     let i = import(with_blocks(&wheel, &insert("W", 10.0, 1e300)).as_bytes(), "scaled.dxf", &ImportOptions::default())

@@ -68,9 +68,15 @@ async fn open_store(path: &std::path::Path) -> Result<Store, String> {
         .or_else(|_| std::env::var("USER"))
         .unwrap_or_else(|_| "recontour-desktop".into());
     let (store, report) = Store::open(path, &actor).await.map_err(|e| e.to_string())?;
-    // A new database gets the demo case; one that has it gets whatever a seeding cut short left out.
-    if report.created || store.case(recontour_app::demo::DEMO_CASE).await.is_ok() {
+    // A new database gets the demo case; one that has it gets whatever a seeding cut short left
+    // out. Completing it is a courtesy: if it fails (a library vehicle no longer shipped), the
+    // store opens all the same.
+    if report.created {
         recontour_app::demo::seed_demo_case(&store).await.map_err(|e| format!("demo case: {e}"))?;
+    } else if store.case(recontour_app::demo::DEMO_CASE).await.is_ok()
+        && let Err(e) = recontour_app::demo::seed_demo_case(&store).await
+    {
+        eprintln!("recontour: the demo case could not be completed: {e}");
     }
     Ok(store)
 }

@@ -133,7 +133,9 @@ function Overview({ detail, onSaved }: { detail: CaseDetail; onSaved: () => void
   const [errors, setErrors] = useState<Record<string, string>>({});
   const [saved, setSaved] = useState('');
   const [confirmArchive, setConfirmArchive] = useState(false);
-  useEffect(() => setF(pick()), [c.updated_at]);
+  // Reset when the stored facts change, not on every change of the case: a run or a photo
+  // recorded meanwhile (a study finishing in another tab) must not wipe what is being typed here.
+  useEffect(() => setF(pick()), [JSON.stringify(pick())]);
   const archived = c.status === 'archived';
 
   const save = async (e: Event) => {

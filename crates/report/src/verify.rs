@@ -48,16 +48,20 @@ fn name_of(o: &Object) -> String {
 /// themselves (a loop in a crafted file) overflowed the stack, which aborts the program.
 const MAX_NAME_TREE_DEPTH: usize = 32;
 
+/// Collects the attached files under `node`; `seen` holds the tree's nodes visited so far, each
+/// of which may be visited once (a node listed twice as a kid at every level repeats its files
+/// 2^depth times without a loop).
 fn collect(
     doc: &lopdf::Document,
     node: &lopdf::Dictionary,
     depth: usize,
+    seen: &mut std::collections::BTreeSet<lopdf::ObjectId>,
     out: &mut Vec<(String, Vec<u8>)>,
 ) -> Result<(), String> {
     if depth > MAX_NAME_TREE_DEPTH {
         return Err(format!("the tree of attached files is nested deeper than {MAX_NAME_TREE_DEPTH} (or loops)"));
     }
-    collect_node(doc, node, depth, out).map_err(|e| match e {
+    collect_node(doc, node, depth, seen, out).map_err(|e| match e {
         Nested::Pdf(e) => format!("an attachment cannot be read: {e}"),
         Nested::Other(m) => m,
     })
@@ -79,6 +83,7 @@ fn collect_node(
     doc: &lopdf::Document,
     node: &lopdf::Dictionary,
     depth: usize,
+    seen: &mut std::collections::BTreeSet<lopdf::ObjectId>,
     out: &mut Vec<(String, Vec<u8>)>,
 ) -> Result<(), Nested> {
     if let Ok(arr) = node.get_deref(b"Names", doc).and_then(Object::as_array) {
@@ -94,7 +99,16 @@ fn collect_node(
     }
     if let Ok(kids) = node.get_deref(b"Kids", doc).and_then(Object::as_array) {
         for k in kids {
-            collect(doc, doc.dereference(k)?.1.as_dict()?, depth + 1, out).map_err(Nested::Other)?;
+            let (id, kid) = doc.dereference(k)?;
+            if let Some(id) = id
+                && !seen.insert(id)
+            {
+                return Err(Nested::Other(format!(
+                    "the tree of attached files lists its node {} {} twice (a loop or a repeat)",
+                    id.0, id.1
+                )));
+            }
+            collect(doc, kid.as_dict()?, depth + 1, seen, out).map_err(Nested::Other)?;
         }
     }
     Ok(())
@@ -113,7 +127,7 @@ pub fn attachments(pdf: &[u8]) -> Result<Vec<(String, Vec<u8>)>, String> {
             "the PDF has no attached files (not a Recontour report, or its attachments were removed)".to_string()
         })?;
     let mut out = Vec::new();
-    collect(&doc, tree, 0, &mut out)?;
+    collect(&doc, tree, 0, &mut Default::default(), &mut out)?;
     Ok(out)
 }
 
@@ -269,6 +283,8 @@ mod tests {
 
     /// A PDF whose tree of attached files has a kid that is the tree itself: refused with the
     /// reason (it recursed until the stack overflowed), and one level of the same tree is read.
+    /// (Nodes that are not references cannot repeat: they nest, finitely, in the file; the depth
+    /// limit bounds them.)
     #[test]
     fn a_looping_tree_of_attachments_is_refused_not_a_stack_overflow() {
         let build = |looped: bool| {
@@ -293,6 +309,26 @@ mod tests {
         let one = attachments(&build(false)).expect("read");
         assert_eq!(one, vec![("a.json".to_string(), b"{}".to_vec())]);
         let e = attachments(&build(true)).expect_err("refused");
-        assert!(e.contains("nested deeper than 32"), "{e}");
+        assert!(e.contains("twice"), "{e}");
+    }
+
+    /// Thirty levels that each list the next node twice visit it 2^30 times without a loop:
+    /// refused at the first repeat, in no time.
+    #[test]
+    fn a_tree_that_lists_a_node_twice_is_refused() {
+        let mut doc = Document::with_version("1.7");
+        let mut below = doc.add_object(dictionary! { "Names" => vec![] });
+        for _ in 0..30 {
+            let kids = vec![Object::Reference(below), Object::Reference(below)];
+            below = doc.add_object(dictionary! { "Kids" => kids });
+        }
+        let pages = doc.add_object(dictionary! { "Type" => "Pages", "Kids" => vec![], "Count" => 0 });
+        let names = dictionary! { "EmbeddedFiles" => below };
+        let catalog = doc.add_object(dictionary! { "Type" => "Catalog", "Pages" => pages, "Names" => names });
+        doc.trailer.set("Root", catalog);
+        let mut bytes = Vec::new();
+        doc.save_to(&mut bytes).expect("save");
+        let e = attachments(&bytes).expect_err("refused");
+        assert!(e.contains("twice"), "{e}");
     }
 }

@@ -13,7 +13,7 @@ const MAX_REJECTIONS: usize = 10_000;
 /// Least share of a normal distribution that its bounds may keep. Rejection needs a fair chance
 /// of landing inside: at 1 % the chance that 10,000 draws all miss is 0.99^10000 = 2e-44, so the
 /// fallback never happens; bounds that keep less (4 sd to one side of the mean keeps 3e-5, and a
-/// window of 0.002 sd keeps 8e-5, where 45 % of the samples had fallen back to a bound) are
+/// window of 0.0002 sd keeps 8e-5, where 45 % of the samples had fallen back to a bound) are
 /// refused, as a uniform distribution on them is what they describe.
 const MIN_NORMAL_SHARE: f64 = 0.01;
 
@@ -131,7 +131,7 @@ impl Distribution {
                         return x;
                     }
                 }
-                // Unreachable in practice (acceptance ≥ 3e-5 per draw); the nearest bound keeps
+                // Unreachable in practice (acceptance ≥ 1 % per draw); the nearest bound keeps
                 // the sample valid rather than failing a whole study.
                 mean.clamp(lo, hi)
             }
@@ -184,7 +184,7 @@ mod tests {
         assert!(e.contains("beyond the range of numbers"), "{e}");
         let e = Distribution::Triangular { min: -1e308, mode: None, max: 1e308 }.resolved(0.0).expect_err("refused");
         assert!(e.contains("beyond the range of numbers"), "{e}");
-        // A window of 0.002 sd keeps 8e-5 of the normal; 3.9 sd to one side 4.8e-5.
+        // A window of 0.0002 sd (0.002 wide, sd 10) keeps 8e-5 of the normal; 3.9 sd to one side 4.8e-5.
         for d in [normal(10.0, Some(49.999), Some(50.001)), normal(1.0, Some(53.9), None)] {
             let e = d.resolved(0.0).expect_err("refused");
             assert!(e.contains("keep") && e.contains("uniform"), "{e}");
