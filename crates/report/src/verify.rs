@@ -281,6 +281,17 @@ mod tests {
     use super::*;
     use lopdf::{Dictionary, Document, Object, Stream, dictionary};
 
+    /// `doc` saved with `tree` as its catalog's tree of attached files (and no pages).
+    fn saved_with_files(mut doc: Document, tree: lopdf::ObjectId) -> Vec<u8> {
+        let pages = doc.add_object(dictionary! { "Type" => "Pages", "Kids" => vec![], "Count" => 0 });
+        let names = dictionary! { "EmbeddedFiles" => tree };
+        let catalog = doc.add_object(dictionary! { "Type" => "Catalog", "Pages" => pages, "Names" => names });
+        doc.trailer.set("Root", catalog);
+        let mut bytes = Vec::new();
+        doc.save_to(&mut bytes).expect("save");
+        bytes
+    }
+
     /// A PDF whose tree of attached files has a kid that is the tree itself: refused with the
     /// reason (it recursed until the stack overflowed), and one level of the same tree is read.
     /// (Nodes that are not references cannot repeat: they nest, finitely, in the file; the depth
@@ -298,13 +309,7 @@ mod tests {
                 node.set("Kids", vec![Object::Reference(tree)]);
             }
             doc.objects.insert(tree, Object::Dictionary(node));
-            let pages = doc.add_object(dictionary! { "Type" => "Pages", "Kids" => vec![], "Count" => 0 });
-            let names = dictionary! { "EmbeddedFiles" => tree };
-            let catalog = doc.add_object(dictionary! { "Type" => "Catalog", "Pages" => pages, "Names" => names });
-            doc.trailer.set("Root", catalog);
-            let mut bytes = Vec::new();
-            doc.save_to(&mut bytes).expect("save");
-            bytes
+            saved_with_files(doc, tree)
         };
         let one = attachments(&build(false)).expect("read");
         assert_eq!(one, vec![("a.json".to_string(), b"{}".to_vec())]);
@@ -322,13 +327,7 @@ mod tests {
             let kids = vec![Object::Reference(below), Object::Reference(below)];
             below = doc.add_object(dictionary! { "Kids" => kids });
         }
-        let pages = doc.add_object(dictionary! { "Type" => "Pages", "Kids" => vec![], "Count" => 0 });
-        let names = dictionary! { "EmbeddedFiles" => below };
-        let catalog = doc.add_object(dictionary! { "Type" => "Catalog", "Pages" => pages, "Names" => names });
-        doc.trailer.set("Root", catalog);
-        let mut bytes = Vec::new();
-        doc.save_to(&mut bytes).expect("save");
-        let e = attachments(&bytes).expect_err("refused");
+        let e = attachments(&saved_with_files(doc, below)).expect_err("refused");
         assert!(e.contains("twice"), "{e}");
     }
 }
