@@ -58,57 +58,35 @@ fn collect(
     seen: &mut std::collections::BTreeSet<lopdf::ObjectId>,
     out: &mut Vec<(String, Vec<u8>)>,
 ) -> Result<(), String> {
+    let pdf = |e: lopdf::Error| format!("an attachment cannot be read: {e}");
     if depth > MAX_NAME_TREE_DEPTH {
         return Err(format!("the tree of attached files is nested deeper than {MAX_NAME_TREE_DEPTH} (or loops)"));
     }
-    collect_node(doc, node, depth, seen, out).map_err(|e| match e {
-        Nested::Pdf(e) => format!("an attachment cannot be read: {e}"),
-        Nested::Other(m) => m,
-    })
-}
-
-/// An error of [`collect`]: the PDF reader's, or one of its own from a deeper level.
-enum Nested {
-    Pdf(lopdf::Error),
-    Other(String),
-}
-
-impl From<lopdf::Error> for Nested {
-    fn from(e: lopdf::Error) -> Self {
-        Nested::Pdf(e)
-    }
-}
-
-fn collect_node(
-    doc: &lopdf::Document,
-    node: &lopdf::Dictionary,
-    depth: usize,
-    seen: &mut std::collections::BTreeSet<lopdf::ObjectId>,
-    out: &mut Vec<(String, Vec<u8>)>,
-) -> Result<(), Nested> {
     if let Ok(arr) = node.get_deref(b"Names", doc).and_then(Object::as_array) {
         for pair in arr.chunks(2) {
             if pair.len() < 2 {
                 continue;
             }
-            let fs = doc.dereference(&pair[1])?.1.as_dict()?;
-            let ef = fs.get_deref(b"EF", doc)?.as_dict()?;
-            let st = ef.get_deref(b"UF", doc).or_else(|_| ef.get_deref(b"F", doc))?.as_stream()?;
-            out.push((name_of(&pair[0]), st.get_plain_content()?));
+            let file = || -> lopdf::Result<Vec<u8>> {
+                let fs = doc.dereference(&pair[1])?.1.as_dict()?;
+                let ef = fs.get_deref(b"EF", doc)?.as_dict()?;
+                ef.get_deref(b"UF", doc).or_else(|_| ef.get_deref(b"F", doc))?.as_stream()?.get_plain_content()
+            };
+            out.push((name_of(&pair[0]), file().map_err(pdf)?));
         }
     }
     if let Ok(kids) = node.get_deref(b"Kids", doc).and_then(Object::as_array) {
         for k in kids {
-            let (id, kid) = doc.dereference(k)?;
+            let (id, kid) = doc.dereference(k).map_err(pdf)?;
             if let Some(id) = id
                 && !seen.insert(id)
             {
-                return Err(Nested::Other(format!(
+                return Err(format!(
                     "the tree of attached files lists its node {} {} twice (a loop or a repeat)",
                     id.0, id.1
-                )));
+                ));
             }
-            collect(doc, kid.as_dict()?, depth + 1, seen, out).map_err(Nested::Other)?;
+            collect(doc, kid.as_dict().map_err(pdf)?, depth + 1, seen, out)?;
         }
     }
     Ok(())
