@@ -22,6 +22,37 @@ pub struct MeasuredCrush {
     pub edge_m: Option<Vec<[f64; 2]>>,
 }
 
+impl MeasuredCrush {
+    /// What can be checked without the run, so that a points file is refused when it is read,
+    /// with its name; `at` is the measurement's path in that file (`"crush."`, or `""`), and the
+    /// message starts with the path of the offending value.
+    pub fn check(&self, at: &str) -> Result<(), String> {
+        match (&self.crush_m, &self.edge_m) {
+            (Some(c), None) => {
+                if c.len() != 6 {
+                    return Err(format!("{at}crush_m: 6 stations (C1..C6) expected, {} given", c.len()));
+                }
+                if let Some(k) = c.iter().position(|x| !x.is_finite() || *x < 0.0) {
+                    return Err(format!("{at}crush_m[{k}]: a crush in metres, 0 or more, expected"));
+                }
+            }
+            (None, Some(e)) => {
+                if e.len() < 2 {
+                    return Err(format!("{at}edge_m: at least two points along the damaged edge expected"));
+                }
+                if let Some(k) = e.iter().position(|p| p.iter().any(|x| !x.is_finite())) {
+                    return Err(format!("{at}edge_m[{k}]: a point of finite metres expected"));
+                }
+            }
+            _ => {
+                let whole = if at.is_empty() { "the measured crush" } else { at.trim_end_matches('.') };
+                return Err(format!("{whole}: give exactly one of crush_m (typed) and edge_m (digitised)"));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// One station of the comparison.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "ts", derive(ts_rs::TS))]
@@ -56,34 +87,20 @@ pub fn compare(v: &VehicleResult, measured: &MeasuredCrush) -> Result<CrushCompa
     let face = v.crush_face.clone().ok_or_else(|| {
         format!("vehicle {}: the run left no crush (no face was damaged), so there is nothing to compare", v.id)
     })?;
-    let (values, source): (Vec<Option<f64>>, &str) = match (&measured.crush_m, &measured.edge_m) {
-        (Some(c), None) => {
-            if c.len() != 6 {
-                return Err(format!("crush_m: 6 stations (C1..C6) expected, {} given", c.len()));
-            }
-            if let Some(k) = c.iter().position(|x| !x.is_finite() || *x < 0.0) {
-                return Err(format!("crush_m[{k}]: a crush in metres, 0 or more, expected"));
-            }
-            (c.iter().map(|x| Some(*x)).collect(), "typed")
-        }
-        (None, Some(e)) => {
-            if e.len() < 2 {
-                return Err("edge_m: at least two points along the damaged edge expected".into());
-            }
-            if e.iter().flatten().any(|x| !x.is_finite()) {
-                return Err("edge_m: every coordinate must be a finite number of metres".into());
-            }
-            let und: Vec<V2> = v.contour_undeformed_m.iter().map(|p| V2::new(p[0], p[1])).collect();
-            let mut edge: Vec<V2> = e.iter().map(|p| V2::new(p[0], p[1])).collect();
-            // Clicks may come in either direction; order them along the face so the polyline
-            // does not fold back on itself.
-            let lateral_y = matches!(face.as_str(), "front" | "rear");
-            edge.sort_by(|a, b| if lateral_y { a.y.total_cmp(&b.y) } else { a.x.total_cmp(&b.x) });
-            let c = station_crush(&face, v.crush_width_m, v.crush_offset_m, &und, &edge, false)
-                .ok_or_else(|| format!("vehicle {}: unknown crush face '{face}'", v.id))?;
-            (c.to_vec(), "digitised")
-        }
-        _ => return Err("give exactly one of crush_m (typed) and edge_m (digitised)".into()),
+    measured.check("")?;
+    let (values, source): (Vec<Option<f64>>, &str) = if let Some(c) = &measured.crush_m {
+        (c.iter().map(|x| Some(*x)).collect(), "typed")
+    } else {
+        let und: Vec<V2> = v.contour_undeformed_m.iter().map(|p| V2::new(p[0], p[1])).collect();
+        // `check` has made sure the edge is there, with two points or more.
+        let mut edge: Vec<V2> = measured.edge_m.iter().flatten().map(|p| V2::new(p[0], p[1])).collect();
+        // Clicks may come in either direction; order them along the face so the polyline
+        // does not fold back on itself.
+        let lateral_y = matches!(face.as_str(), "front" | "rear");
+        edge.sort_by(|a, b| if lateral_y { a.y.total_cmp(&b.y) } else { a.x.total_cmp(&b.x) });
+        let c = station_crush(&face, v.crush_width_m, v.crush_offset_m, &und, &edge, false)
+            .ok_or_else(|| format!("vehicle {}: unknown crush face '{face}'", v.id))?;
+        (c.to_vec(), "digitised")
     };
     let at = station_positions(v.crush_width_m, v.crush_offset_m);
     let stations: Vec<StationComparison> = (0..6)

@@ -80,6 +80,18 @@ fn default_opacity() -> f64 {
     0.9
 }
 
+impl View {
+    /// `bounds_m`, if given, must be a box of finite metres; the message starts with its path.
+    pub fn check_bounds(&self) -> Result<(), String> {
+        match self.bounds_m {
+            Some(b) if !(b[1][0] > b[0][0] && b[1][1] > b[0][1]) || b.iter().flatten().any(|x| !x.is_finite()) => {
+                Err("view.bounds_m: [[x_min, y_min], [x_max, y_max]] with max above min expected".into())
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
 impl Default for View {
     fn default() -> Self {
         View { px_per_m: default_px_per_m(), margin_m: default_margin(), bounds_m: None }
@@ -154,6 +166,10 @@ pub fn parse_spec(text: &str, file: &str) -> Result<PointsSpec, String> {
     }
     if !(spec.view.margin_m >= 0.0 && spec.view.margin_m.is_finite()) {
         return Err(format!("{file}: at view.margin_m: a margin of 0 m or more expected"));
+    }
+    spec.view.check_bounds().map_err(|e| format!("{file}: at {e}"))?;
+    if let Some(c) = &spec.crush {
+        c.check("crush.").map_err(|e| format!("{file}: at {e}"))?;
     }
     if !(0.0..=1.0).contains(&spec.opacity) {
         return Err(format!("{file}: at opacity: a number from 0 to 1 expected"));
@@ -258,13 +274,9 @@ pub fn render(
     let crush = spec.crush.as_ref().map(|m| compare(v, m)).transpose()?;
     let edge = spec.crush.as_ref().and_then(|m| m.edge_m.as_deref()).map(|e| place(pose, e));
 
+    spec.view.check_bounds()?;
     let bounds = match spec.view.bounds_m {
-        Some(b) => {
-            if !(b[1][0] > b[0][0] && b[1][1] > b[0][1]) || b.iter().flatten().any(|x| !x.is_finite()) {
-                return Err("view.bounds_m: [[x_min, y_min], [x_max, y_max]] with max above min expected".into());
-            }
-            b
-        }
+        Some(b) => b,
         None => {
             let all = undeformed.iter().chain(spec.points.iter().map(|p| &p.m));
             let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);

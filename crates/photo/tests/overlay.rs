@@ -221,6 +221,19 @@ fn bad_points_files_name_the_place() {
     assert!(e.starts_with("pts.json: at points[0].px"), "{e}");
     let e = parse_spec("{\"format\":\"x\",\"plane\":\"vehicle\",\"points\":[]}", "pts.json").expect_err("format");
     assert!(e.contains("at format"), "{e}");
+    // What can be checked without the run is refused when the file is read, with its name.
+    let head = "{\"format\":\"recontour-photo-points/1\",\"plane\":\"vehicle\",\"points\":[]";
+    for (rest, place) in [
+        (",\"view\":{\"bounds_m\":[[0,0],[-1,2]]}}", "pts.json: at view.bounds_m: "),
+        (",\"crush\":{\"crush_m\":[0.1,0.2]}}", "pts.json: at crush.crush_m: "),
+        (",\"crush\":{\"crush_m\":[0,0,-0.1,0,0,0]}}", "pts.json: at crush.crush_m[2]: "),
+        (",\"crush\":{\"edge_m\":[[0,0]]}}", "pts.json: at crush.edge_m: "),
+        (",\"crush\":{}}", "pts.json: at crush: give exactly one"),
+        (",\"crush\":{\"crush_m\":[0,0,0,0,0,0],\"edge_m\":[[0,0],[1,0]]}}", "pts.json: at crush: give exactly one"),
+    ] {
+        let e = parse_spec(&format!("{head}{rest}"), "pts.json").expect_err(rest);
+        assert!(e.starts_with(place), "{rest}: {e}");
+    }
     let photo = RgbaImage::from_pixel(900, 600, Rgba([0, 0, 0, 255]));
     let cam = camera();
     let mut pts = correspondences(&cam, &[[0.0, 0.0], [6.0, 0.0], [6.0, 3.0], [0.0, 3.0]]);
