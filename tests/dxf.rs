@@ -158,7 +158,13 @@ fn drawings_from_other_cad_programs() {
     assert!((i.area_m2 - 1600e-6).abs() < 1e-12, "plate area {}", i.area_m2);
     assert_eq!(i.points().len(), 4, "a square of four lines stays four corners");
     assert_eq!(i.inner_loops, 8, "four corner holes, three spokes and the centre hole");
-    assert!(i.skipped.iter().any(|s| s.entity.contains("DIMENSION")), "dimensions are reported as skipped");
+    let dims = i.skipped.iter().find(|s| s.entity.contains("DIMENSION")).expect("dimensions are reported as skipped");
+    // Each named by its handle, as the file writes it after the entity's name (group 5).
+    let text = String::from_utf8_lossy(&third_party("qcad_fan_plate_ac1015.dxf")).replace("\r\n", "\n");
+    assert_eq!(dims.handles.len(), dims.count.min(recontour_vehicles::dxf_import::SKIPPED_HANDLES), "{dims:?}");
+    for h in &dims.handles {
+        assert!(text.contains(&format!("\nDIMENSION\n  5\n{h}\n")), "handle {h} is a DIMENSION's in the file");
+    }
     // The same drawing's fan body: eight ARCs chained; its exact outline is the circle of radius
     // 20 cut by the square, so every point lies within the square and at radius 18–20.83.
     let i = import_part("qcad_fan_plate_ac1015.dxf", Some("body"));
@@ -256,6 +262,13 @@ fn arcs_with_absurd_or_many_turn_angles_are_read_without_looping() {
             i.skipped
         );
     }
+    // The skipped arcs are named by their handles, each once, in the message too.
+    let two =
+        arc("1e20", "0").replace("ARC\n8", "ARC\n5\n2A\n8") + &arc("1e20", "0").replace("ARC\n8", "ARC\n5\n2B\n8");
+    let i = import(outline(&two).as_bytes(), "handles.dxf", &ImportOptions::default()).expect("read");
+    let k = i.skipped.iter().find(|k| k.entity == "ARC").expect("skipped arcs");
+    assert_eq!((k.count, k.handles.clone()), (2, vec!["2A".to_string(), "2B".to_string()]));
+    assert!(k.to_string().ends_with("(handle 2A, 2B)"), "{k}");
     // 0 to 1080 degrees: one circle, inside the outline (an inner loop, as a drawn wheel is).
     let i = import(outline(&arc("0", "1080")).as_bytes(), "turns.dxf", &ImportOptions::default()).expect("read");
     assert!(i.skipped.is_empty(), "{:?}", i.skipped);

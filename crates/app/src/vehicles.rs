@@ -257,8 +257,7 @@ pub fn build_dxf_vehicle(
         .unwrap_or_else(|| file.to_string());
     let built = from_drawing::build(&report, &DrawingInfo { file: short, front }, template, &data, tool)
         .map_err(|e| AppError::Input(e.iter().map(|e| format!("{file}: {e}")).collect()))?;
-    let mut messages: Vec<String> =
-        report.skipped.iter().map(|s| format!("skipped {} {}: {}", s.count, s.entity, s.reason)).collect();
+    let mut messages: Vec<String> = report.skipped.iter().map(ToString::to_string).collect();
     messages.extend(report.warnings.iter().chain(&built.notes).cloned());
     Ok(DxfVehicle { drawing: drawing(&built.vehicle)?, vehicle: built.vehicle, report, messages })
 }

@@ -149,6 +149,26 @@ pub struct Skipped {
     pub entity: String,
     pub reason: String,
     pub count: usize,
+    /// The drawing's handles (hexadecimal, as in the file's group 5 and in a CAD program's
+    /// properties) of the first [`SKIPPED_HANDLES`] such entities, so that they can be found; an
+    /// entity of a block counts once however often it is inserted. Drawings without handles
+    /// (some R12 writers) leave it empty.
+    pub handles: Vec<String>,
+}
+
+/// How many handles a [`Skipped`] group lists.
+pub const SKIPPED_HANDLES: usize = 5;
+
+/// A group of skipped entities as the CLI and the app print it.
+impl std::fmt::Display for Skipped {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "skipped {} {}: {}", self.count, self.entity, self.reason)?;
+        if !self.handles.is_empty() {
+            let more = if self.count > self.handles.len() { ", …" } else { "" };
+            write!(f, " (handle {}{more})", self.handles.join(", "))?;
+        }
+        Ok(())
+    }
 }
 
 /// A successful import: the outer outline in metres in the drawing's own axes, and the report.
@@ -245,6 +265,7 @@ pub fn import(bytes: &[u8], file: &str, opts: &ImportOptions) -> Result<Imported
         pieces: Vec::new(),
         read: BTreeMap::new(),
         skipped: BTreeMap::new(),
+        handle: 0,
         geometry_layers: BTreeMap::new(),
         points: 0,
         visits: 0,
@@ -311,7 +332,16 @@ pub fn import(bytes: &[u8], file: &str, opts: &ImportOptions) -> Result<Imported
     if !open.is_empty() {
         warnings.push(format!("{} open chain(s) were left over and not used", open.len()));
     }
-    let skipped = fl.skipped.into_iter().map(|((entity, reason), count)| Skipped { entity, reason, count }).collect();
+    let skipped = fl
+        .skipped
+        .into_iter()
+        .map(|((entity, reason), (count, handles))| Skipped {
+            entity,
+            reason,
+            count,
+            handles: handles.iter().map(|h| format!("{h:X}")).collect(),
+        })
+        .collect();
     Ok(Imported {
         area_m2: signed_area(&cleaned),
         outline_m: cleaned.iter().map(|p| [p.x, p.y]).collect(),
@@ -539,7 +569,10 @@ struct Flattener<'a> {
     layers: Vec<String>,
     pieces: Vec<Piece>,
     read: BTreeMap<String, usize>,
-    skipped: BTreeMap<(String, String), usize>,
+    skipped: BTreeMap<(String, String), (usize, Vec<u64>)>,
+    /// Handle of the entity being flattened, which every skip is of: set when `entity` starts,
+    /// and every skip of an INSERT comes before it flattens its block's entities.
+    handle: u64,
     /// Outline-geometry entities per layer, for messages about layers.
     geometry_layers: BTreeMap<String, usize>,
     points: usize,
@@ -558,7 +591,11 @@ fn type_name(e: &EntityType) -> String {
 
 impl Flattener<'_> {
     fn skip(&mut self, what: &str, why: &str) {
-        *self.skipped.entry((what.to_string(), why.to_string())).or_default() += 1;
+        let (count, handles) = self.skipped.entry((what.to_string(), why.to_string())).or_default();
+        *count += 1;
+        if self.handle != 0 && handles.len() < SKIPPED_HANDLES && !handles.contains(&self.handle) {
+            handles.push(self.handle);
+        }
     }
 
     fn wanted(&self, layer: &str) -> bool {
@@ -594,6 +631,7 @@ impl Flattener<'_> {
         if self.points > MAX_POINTS || self.visits > MAX_ENTITY_VISITS {
             return;
         }
+        self.handle = e.common.handle.0;
         if e.common.is_in_paper_space {
             self.skip(&type_name(&e.specific), "in paper space");
             return;

@@ -3,4 +3,11 @@
 /**
  * Entities not used, grouped by type and reason.
  */
-export type Skipped = { entity: string, reason: string, count: number, };
+export type Skipped = { entity: string, reason: string, count: number, 
+/**
+ * The drawing's handles (hexadecimal, as in the file's group 5 and in a CAD program's
+ * properties) of the first [`SKIPPED_HANDLES`] such entities, so that they can be found; an
+ * entity of a block counts once however often it is inserted. Drawings without handles
+ * (some R12 writers) leave it empty.
+ */
+handles: Array<string>, };
