@@ -678,7 +678,33 @@ async fn photo_overlay(c: &Client, tmp: &Path) -> Result<(), E> {
     click(c, "#case-reports tr[data-report] button.report-verify").await?;
     find(c, r#"#report-verification[data-ok="yes"]"#).await?;
     screenshot(c, "13-report-verified").await?;
-    uncertainty(c, tmp, &result).await
+    uncertainty(c, tmp, &result).await?;
+    archived(c).await
+}
+
+/// The demo case archived: the page says it is read-only, a run is refused with the store's
+/// message in the window, and reopening it makes it an open case again.
+async fn archived(c: &Client) -> Result<(), E> {
+    click(c, "#tab-overview").await?;
+    click(c, "#case-archive").await?;
+    click(c, "#case-archive-confirm").await?;
+    find(c, "#archived-notice").await?;
+    click(c, "#tab-scene").await?;
+    let label = find(c, "#tab-results").await?.text().await?;
+    click(c, "#run-button").await?;
+    wait_for("the refusal of a run in an archived case", || async {
+        Ok(find(c, "#error").await?.text().await?.contains("is archived"))
+    })
+    .await?;
+    assert_eq!(find(c, "#tab-results").await?.text().await?, label, "no run was added");
+    screenshot(c, "16-archived-case").await?;
+    click(c, "#tab-overview").await?;
+    click(c, "#case-reopen").await?;
+    click(c, "#case-reopen-confirm").await?;
+    wait_for("the case reopened", || async { Ok(c.find_all(Locator::Css("#archived-notice")).await?.is_empty()) })
+        .await?;
+    assert_eq!(find(c, ".case-head .badge").await?.text().await?, "Open");
+    Ok(())
 }
 
 /// Sets a textarea's text as typing would (the UI listens to `input`).

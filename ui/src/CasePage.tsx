@@ -75,6 +75,12 @@ export function CasePage({ number, onBack }: { number: string; onBack: () => voi
           {c.accident_date ?? ''} {c.accident_place ?? ''}
         </span>
       </div>
+      {c.status === 'archived' && (
+        <div id="archived-notice" class="warnings" role="status">
+          This case is archived and read-only: nothing in it can be added or changed until it is reopened
+          (Overview, Reopen…).
+        </div>
+      )}
       <div class="tabs" role="tablist">
         {TABS.map(([id, label]) => (
           <button
@@ -133,6 +139,7 @@ function Overview({ detail, onSaved }: { detail: CaseDetail; onSaved: () => void
   const [errors, setErrors] = useState<Record<string, string>>({});
   const [saved, setSaved] = useState('');
   const [confirmArchive, setConfirmArchive] = useState(false);
+  const [confirmReopen, setConfirmReopen] = useState(false);
   // Reset when the stored facts change, not on every change of the case: a run or a photo
   // recorded meanwhile (a study finishing in another tab) must not wipe what is being typed here.
   useEffect(() => setF(pick()), [JSON.stringify(pick())]);
@@ -165,6 +172,29 @@ function Overview({ detail, onSaved }: { detail: CaseDetail; onSaved: () => void
           </button>
           {saved && <span class="ok">{saved}</span>}
           <span class="spacer" />
+          {archived &&
+            (confirmReopen ? (
+              <>
+                <span>Reopen this case? Its status becomes Open, and it can be changed again.</span>
+                <button
+                  id="case-reopen-confirm"
+                  type="button"
+                  onClick={async () => {
+                    setConfirmReopen(false);
+                    if (await attempt(() => updateCase(c.case_number, { ...pick(), status: 'open' }))) onSaved();
+                  }}
+                >
+                  Yes, reopen
+                </button>
+                <button type="button" onClick={() => setConfirmReopen(false)}>
+                  No
+                </button>
+              </>
+            ) : (
+              <button id="case-reopen" type="button" onClick={() => setConfirmReopen(true)}>
+                Reopen…
+              </button>
+            ))}
           {!archived &&
             (confirmArchive ? (
               <>

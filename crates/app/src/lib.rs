@@ -34,6 +34,7 @@ impl From<StoreError> for AppError {
             e @ (StoreError::NoCase(_)
             | StoreError::NotFound { .. }
             | StoreError::DuplicateCase(_)
+            | StoreError::Archived(_)
             | StoreError::Archive { .. }
             | StoreError::Newer { .. }
             | StoreError::Open { .. }) => AppError::Input(vec![e.to_string()]),
@@ -67,6 +68,7 @@ pub async fn load_scenario(
     case: &str,
     source: ScenarioSource<'_>,
 ) -> Result<(ScenarioVersion, bool, recontour_engine::Scenario)> {
+    store.case(case).await?.writable()?;
     let (version, new_version, text) = match source {
         ScenarioSource::Text { text, file } => {
             let s = recontour_engine::json::parse_scenario(text)

@@ -34,6 +34,9 @@ pub async fn build_report(
     record: bool,
 ) -> Result<BuiltReport> {
     let detail = store.case_detail(case).await?;
+    if record {
+        detail.case.writable()?;
+    }
     let run = match run_uuid {
         Some(u) => detail
             .runs

@@ -144,3 +144,33 @@ async fn a_drawing_becomes_a_user_vehicle_and_bad_input_writes_nothing() {
     golf.mass_kg += 100.0;
     assert!(vehicles::save_user_vehicle(&store, golf).await.is_err());
 }
+
+/// An archived case refuses a run before the engine is started (a study of minutes would
+/// otherwise be computed and then not kept) and a recorded report before it is built; a
+/// report that is not recorded is reading, which an archived case allows.
+#[tokio::test]
+async fn an_archived_case_refuses_a_run_before_computing_it() {
+    struct Count(usize);
+    impl recontour_engine::Observer for Count {
+        fn progress(&mut self, _: &recontour_engine::Progress) -> bool {
+            self.0 += 1;
+            true
+        }
+    }
+    let (_dir, store) = fresh().await;
+    demo::seed_demo_case(&store).await.expect("seed");
+    store.archive_case(demo::DEMO_CASE).await.expect("archive");
+    let entries = store.verify_audit().await.expect("verify").entries;
+    let mut seen = Count(0);
+    let name = store.case_detail(demo::DEMO_CASE).await.expect("case").scenarios[0].name.clone();
+    let source = recontour_app::ScenarioSource::Stored { name: &name, version: None };
+    let e = recontour_app::run_scenario(&store, demo::DEMO_CASE, source, &mut seen).await.err().expect("refused");
+    assert!(e.to_string().contains("is archived"), "{e}");
+    assert_eq!(seen.0, 0, "the engine was not started");
+    use recontour_app::reports::build_report;
+    use recontour_report::Paper;
+    let e = build_report(&store, demo::DEMO_CASE, None, Paper::A4, None, true).await.err().expect("refused");
+    assert!(e.to_string().contains("is archived"), "{e}");
+    build_report(&store, demo::DEMO_CASE, None, Paper::A4, None, false).await.expect("a preview reads only");
+    assert_eq!(store.verify_audit().await.expect("verify").entries, entries, "nothing written");
+}

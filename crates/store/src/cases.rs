@@ -161,6 +161,10 @@ impl Store {
         if diff.as_object().is_some_and(|o| o.is_empty()) {
             return Ok(old);
         }
+        // An archived case changes only by being reopened (its other facts may change with it).
+        if old.fields.status == CaseStatus::Archived && fields.status == CaseStatus::Archived {
+            return Err(StoreError::Archived(case_number.to_string()));
+        }
         sqlx::query(
             "UPDATE cases SET title = ?, status = ?, accident_date = ?, accident_place = ?, client = ?, insurer_ref = ?, \
              court_ref = ?, expert = ?, notes = ?, updated_at = ? WHERE case_number = ?",

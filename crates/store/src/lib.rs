@@ -65,6 +65,11 @@ pub enum StoreError {
     NotFound { case: String, what: &'static str, id: String },
     #[error("a case numbered '{0}' already exists")]
     DuplicateCase(String),
+    #[error(
+        "case '{0}' is archived, and archived cases are read-only: reopen it first (its page's Reopen, or `recontour \
+         case edit {0} --status open`)"
+    )]
+    Archived(String),
     #[error("{0}")]
     Invalid(String),
     #[error("{what} {sha256}: the stored bytes do not match their SHA-256: they were altered behind the store's back")]
@@ -368,8 +373,20 @@ async fn check_ours(conn: &mut SqliteConnection, tables: &[String], path: &str) 
 /// vehicle, a photo, a scenario version, a run or a report changes the case as much as editing
 /// its facts (before, only an edit of the facts moved it up). An archive's import keeps the
 /// archive's time, which is that case's last change.
+/// Marks the case changed, in the transaction of the change; every change of a case's content
+/// goes through here, so this is also where an archived case refuses it (the transaction is
+/// then dropped, and nothing of the change is written).
 pub(crate) async fn touch_case(conn: &mut SqliteConnection, cid: i64) -> Result<()> {
-    sqlx::query("UPDATE cases SET updated_at = ? WHERE id = ?").bind(now()).bind(cid).execute(conn).await?;
+    let done = sqlx::query("UPDATE cases SET updated_at = ? WHERE id = ? AND status != 'archived'")
+        .bind(now())
+        .bind(cid)
+        .execute(&mut *conn)
+        .await?;
+    if done.rows_affected() == 0 {
+        let number: String =
+            sqlx::query_scalar("SELECT case_number FROM cases WHERE id = ?").bind(cid).fetch_one(conn).await?;
+        return Err(StoreError::Archived(number));
+    }
     Ok(())
 }
 

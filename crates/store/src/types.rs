@@ -77,6 +77,19 @@ pub struct Case {
     pub updated_at: String,
 }
 
+impl Case {
+    /// [`crate::StoreError::Archived`] for an archived case. The store refuses every change of an
+    /// archived case when it writes it; callers that compute before they write (a run, a study,
+    /// a report) ask first, so that the expert is not told after a long study that it cannot be
+    /// kept.
+    pub fn writable(&self) -> crate::Result<()> {
+        match self.fields.status {
+            CaseStatus::Archived => Err(crate::StoreError::Archived(self.case_number.clone())),
+            _ => Ok(()),
+        }
+    }
+}
+
 /// A line of the case list.
 // The list query writes each row as a JSON array in the order of these fields
 // (`Store::list_cases`): keep the two in step.

@@ -769,6 +769,57 @@ async fn lists_filter_by_status_client_and_date_and_hide_archived() {
     assert!(matches!(bad, Err(StoreError::Invalid(m)) if m.contains("not a date")));
 }
 
+/// An archived case is read-only in the store, not only in the app's form: the command line and
+/// every page write through the store. Reopening it is the one change it takes.
+#[tokio::test]
+async fn an_archived_case_refuses_every_change_until_it_is_reopened() {
+    let d = dir();
+    let s = open(&d.path().join("a.sqlite")).await;
+    a_case_with_everything(&s, "R-1").await;
+    s.archive_case("R-1").await.expect("archive");
+    let snapshot = |d: recontour_store::CaseDetail| {
+        (d.case.clone(), d.vehicles.len(), d.photos.len(), d.scenarios.len(), d.runs.len(), d.reports.len())
+    };
+    let before = (snapshot(s.case_detail("R-1").await.expect("detail")), s.verify_audit().await.expect("v").entries);
+    let archived = |r: Result<(), StoreError>, what: &str| {
+        assert!(matches!(&r, Err(StoreError::Archived(n)) if n == "R-1"), "{what}: {r:?}");
+        let msg = r.expect_err(what).to_string();
+        assert!(msg.contains("case 'R-1' is archived") && msg.contains("reopen"), "{msg}");
+    };
+    let v = NewVehicle {
+        label: "B".into(),
+        vehicle: golf(),
+        library_id: None,
+        library_sha256: None,
+        overrides: None,
+        plate: None,
+        vin: None,
+        party: None,
+    };
+    archived(s.add_vehicle("R-1", &v).await.map(drop), "vehicle");
+    let b = three_megabytes();
+    archived(s.import_photo("R-1", &photo(&b)).await.map(drop), "photo");
+    let (v1, text) = s.scenario_json("R-1", "oblique", None).await.expect("scenario");
+    archived(s.save_scenario("R-1", "oblique", &text.replace("50.0", "51.0")).await.map(drop), "scenario");
+    let run = NewRun {
+        model: "rodm".into(),
+        scenario_json: text.clone(),
+        engine_version: "0.1.0".into(),
+        result_json: "{}".into(),
+        duration_ms: 1.0,
+    };
+    archived(s.record_run("R-1", &v1.uuid, &run).await.map(drop), "run");
+    archived(s.record_report("R-1", None, "again", b"%PDF-1.7\n").await.map(drop), "report");
+    let old = s.case("R-1").await.expect("case").fields;
+    archived(s.update_case("R-1", &CaseFields { title: "renamed".into(), ..old.clone() }).await.map(drop), "facts");
+    let after = (snapshot(s.case_detail("R-1").await.expect("detail")), s.verify_audit().await.expect("v").entries);
+    assert_eq!(after, before, "nothing of a refused change is written, audit entries included");
+    // Reopened (and renamed in the same edit), it takes changes again.
+    let reopened = CaseFields { title: "renamed".into(), status: CaseStatus::Open, ..old };
+    assert_eq!(s.update_case("R-1", &reopened).await.expect("reopen").fields, reopened);
+    s.add_vehicle("R-1", &v).await.expect("a vehicle once reopened");
+}
+
 #[tokio::test]
 async fn user_vehicles_live_beside_the_shipped_library() {
     let d = dir();
