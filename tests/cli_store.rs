@@ -130,6 +130,19 @@ fn the_case_workflow_from_the_command_line() {
         serde_json::from_str(&ok(&db, &["case", "show", "G-2026-17", "--json"])).expect("json");
     assert_eq!(show["runs"].as_array().expect("runs").len(), 2, "nothing recorded by the failures");
     assert_eq!(show["audit"].as_array().expect("audit").len(), 7);
+    // Archived, the case takes no change until it is reopened.
+    ok(&db, &["case", "edit", "G-2026-17", "--status", "archived"]);
+    let photo = d.path().join("late.png");
+    let mut late = Vec::new();
+    image::DynamicImage::new_rgb8(4, 4)
+        .write_to(&mut std::io::Cursor::new(&mut late), image::ImageFormat::Png)
+        .expect("png");
+    std::fs::write(&photo, late).expect("write");
+    let e = fails(&db, &["photo", "add", "G-2026-17", photo.to_str().expect("utf8")], 2);
+    assert!(e.contains("case 'G-2026-17' is archived") && e.contains("--status open"), "{e}");
+    assert!(fails(&db, &["case", "edit", "G-2026-17", "--title", "t"], 2).contains("is archived"));
+    ok(&db, &["case", "edit", "G-2026-17", "--status", "open"]);
+    ok(&db, &["photo", "add", "G-2026-17", photo.to_str().expect("utf8")]);
     let garbage = d.path().join("garbage.rcase");
     std::fs::write(&garbage, "PK\u{3}\u{4} and then nothing").expect("write");
     assert!(fails(&other, &["case", "import", garbage.to_str().expect("utf8")], 2).contains("nothing was imported"));
