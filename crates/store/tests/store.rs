@@ -446,13 +446,20 @@ async fn audit_log_detects_edits_and_deletions_and_names_the_row() {
     assert!(p.message.contains(&format!("recorded its last entry as {last}")), "{}", p.message);
 }
 
+/// A store `one.sqlite` in `dir` with [`a_case_with_everything`] numbered `number`, and that case
+/// exported to `<number>.rcase` beside it.
+async fn exported(dir: &Path, number: &str) -> (Store, PathBuf) {
+    let s = open(&dir.join("one.sqlite")).await;
+    a_case_with_everything(&s, number).await;
+    let archive = dir.join(format!("{number}.rcase"));
+    s.export_case(number, &archive).await.expect("export");
+    (s, archive)
+}
+
 #[tokio::test]
 async fn archives_round_trip_without_loss_and_are_recognised() {
     let d = dir();
-    let s1 = open(&d.path().join("one.sqlite")).await;
-    a_case_with_everything(&s1, "R-1").await;
-    let a1 = d.path().join("r1.rcase");
-    s1.export_case("R-1", &a1).await.expect("export");
+    let (s1, a1) = exported(d.path(), "R-1").await;
     let s2 = open(&d.path().join("two.sqlite")).await;
     let rep = s2.import_archive(&a1).await.expect("import");
     assert!(rep.new_case);
@@ -513,10 +520,7 @@ fn blobs(p: &Path) -> Vec<(String, Vec<u8>)> {
 #[tokio::test]
 async fn damaged_and_foreign_archives_are_refused_and_nothing_is_written() {
     let d = dir();
-    let s1 = open(&d.path().join("one.sqlite")).await;
-    a_case_with_everything(&s1, "D-1").await;
-    let good = d.path().join("d1.rcase");
-    s1.export_case("D-1", &good).await.expect("export");
+    let (_source, good) = exported(d.path(), "D-1").await;
     let bytes = std::fs::read(&good).expect("bytes");
     let target_path = d.path().join("target.sqlite");
     let s2 = open(&target_path).await;
@@ -580,10 +584,7 @@ fn edited_archive(from: &Path, to: &Path, edit: impl FnOnce(&mut serde_json::Val
 #[tokio::test]
 async fn records_of_another_case_are_refused_and_the_same_picture_is_present() {
     let d = dir();
-    let s1 = open(&d.path().join("one.sqlite")).await;
-    a_case_with_everything(&s1, "X-1").await;
-    let a = d.path().join("x1.rcase");
-    s1.export_case("X-1", &a).await.expect("export");
+    let (s1, a) = exported(d.path(), "X-1").await;
     let before = s1.verify_audit().await.expect("verify").entries;
     let stolen = d.path().join("x2.rcase");
     edited_archive(&a, &stolen, |m| {
@@ -621,10 +622,7 @@ async fn records_of_another_case_are_refused_and_the_same_picture_is_present() {
 #[tokio::test]
 async fn an_archive_with_unreadable_records_is_refused_naming_the_record() {
     let d = dir();
-    let s1 = open(&d.path().join("one.sqlite")).await;
-    a_case_with_everything(&s1, "M-1").await;
-    let a = d.path().join("m1.rcase");
-    s1.export_case("M-1", &a).await.expect("export");
+    let (_source, a) = exported(d.path(), "M-1").await;
     let s2 = open(&d.path().join("two.sqlite")).await;
     let before = s2.verify_audit().await.expect("verify").entries;
     type Edit = fn(&mut serde_json::Value);
