@@ -314,6 +314,9 @@ impl Problem<'_> {
 struct Objective<'p, 'a> {
     problem: &'p Problem<'a>,
     stop: &'p Mutex<Option<Stop>>,
+    /// The first simplex's costs, evaluated before argmin starts (see [`simplex`]), each handed
+    /// out once.
+    first: Mutex<Vec<(Vec<f64>, f64)>>,
 }
 
 impl CostFunction for Objective<'_, '_> {
@@ -321,6 +324,11 @@ impl CostFunction for Objective<'_, '_> {
     type Output = f64;
 
     fn cost(&self, u: &Vec<f64>) -> std::result::Result<f64, argmin::core::Error> {
+        let mut first = self.first.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(k) = first.iter().position(|(p, _)| p == u) {
+            return Ok(first.swap_remove(k).1);
+        }
+        drop(first);
         self.problem.cost_at(u).map_err(|stop| {
             *self.stop.lock().unwrap_or_else(|e| e.into_inner()) = Some(stop);
             argmin::core::Error::msg("stopped")
@@ -452,8 +460,18 @@ fn simplex(problem: &Problem, from: &[f64], step: f64) -> Result<(bool, String)>
         v[k] += if v[k] + step <= 1.0 { step } else { -step };
         vertices.push(v);
     }
+    // argmin's Nelder–Mead unwraps the costs of its first simplex (a run refused there, a
+    // cancel or the budget panicked the fit), so they are evaluated here, where a stop is an
+    // answer, and handed to it.
+    let mut first = Vec::with_capacity(vertices.len());
+    for v in &vertices {
+        match problem.cost_at(v) {
+            Ok(c) => first.push((v.clone(), c)),
+            Err(stop) => return ended(problem, Some(stop), "the first simplex"),
+        }
+    }
     let stop = Mutex::new(None);
-    let objective = Objective { problem, stop: &stop };
+    let objective = Objective { problem, stop: &stop, first: Mutex::new(first) };
     let solver = NelderMead::new(vertices)
         .with_sd_tolerance(1e-9)
         .map_err(|e| StudyError::Input(vec![format!("Nelder-Mead: {e}")]))?;
@@ -464,14 +482,19 @@ fn simplex(problem: &Problem, from: &[f64], step: f64) -> Result<(bool, String)>
             let ok = matches!(r.state.get_termination_reason(), Some(argmin::core::TerminationReason::SolverConverged));
             Ok((ok, reason))
         }
-        Err(e) => match stop.lock().unwrap_or_else(|e| e.into_inner()).take() {
-            Some(Stop::Budget) => Ok((false, format!("the budget of {} evaluations was used up", problem.budget))),
-            Some(Stop::Cancelled) => {
-                Err(StudyError::Cancelled { done: problem.counter.done(), total: problem.counter.total })
-            }
-            Some(Stop::Input(m)) => Err(StudyError::Input(vec![format!("a run of the fit failed: {m}")])),
-            None => Err(StudyError::Input(vec![format!("Nelder-Mead: {e}")])),
-        },
+        Err(e) => ended(problem, stop.lock().unwrap_or_else(|e| e.into_inner()).take(), &e.to_string()),
+    }
+}
+
+/// What a simplex search stopped by `stop` (none: by argmin's own error `e`) gives.
+fn ended(problem: &Problem, stop: Option<Stop>, e: &str) -> Result<(bool, String)> {
+    match stop {
+        Some(Stop::Budget) => Ok((false, format!("the budget of {} evaluations was used up", problem.budget))),
+        Some(Stop::Cancelled) => {
+            Err(StudyError::Cancelled { done: problem.counter.done(), total: problem.counter.total })
+        }
+        Some(Stop::Input(m)) => Err(StudyError::Input(vec![format!("a run of the fit failed: {m}")])),
+        None => Err(StudyError::Input(vec![format!("Nelder-Mead: {e}")])),
     }
 }
 

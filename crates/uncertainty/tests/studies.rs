@@ -342,3 +342,30 @@ fn fit_specs_are_checked_against_the_scenario() {
     let Err(StudyError::Input(e)) = fit::fit(&s, &spec, &Unmonitored) else { panic!("refused") };
     assert!(e[0].contains("nothing to fit"), "{e:?}");
 }
+
+/// A run refused, a cancel or the budget while the first simplex is evaluated end the fit with
+/// an answer (argmin's Nelder–Mead unwraps those costs: each of them panicked the fit).
+#[test]
+fn a_fit_stopped_in_its_first_simplex_answers_instead_of_panicking() {
+    let mut s = oblique();
+    measure_rest(&mut s);
+    // Bounds wider than the engine's speeds: the first simplex steps from 480 to 540 km/h.
+    let mut spec = speeds_spec(50.0, 40.0, 0.0);
+    spec.unknowns[0].max = 600.0;
+    spec.unknowns[0].start = Some(480.0);
+    match fit::fit(&s, &spec, &Unmonitored) {
+        Err(StudyError::Input(e)) => {
+            assert!(e[0].contains("a run of the fit failed") && e[0].contains("speed_kmh"), "{e:?}")
+        }
+        other => panic!("not refused: {other:?}"),
+    }
+    let spec = speeds_spec(50.0, 40.0, 5.0);
+    match fit::fit(&s, &spec, &CancelAfter(AtomicUsize::new(0), 0)) {
+        Err(StudyError::Cancelled { done: 0, .. }) => {}
+        other => panic!("not cancelled at once: {other:?}"),
+    }
+    // The smallest budget runs out in a later simplex (the searches restart), as an answer.
+    let spec = FitSpec { max_evaluations: Some(10), ..speeds_spec(50.0, 40.0, 5.0) };
+    let r = fit::fit(&s, &spec, &Unmonitored).expect("a fit out of budget is a result");
+    assert!(!r.converged && r.termination.contains("budget"), "{}", r.termination);
+}
