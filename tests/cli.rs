@@ -105,6 +105,34 @@ fn bad_input_exits_2_and_names_the_json_path() {
         "vehicles[0].position",
     ));
     cases.push(("nodes.json", edit(&|v| v["solver"]["nodes_per_vehicle"] = 3.into()), "solver.nodes_per_vehicle"));
+    // Magnitudes no vehicle or scene has, which the model turned into NaN and infinities (a
+    // result with nulls, exit 0): refused with their path.
+    cases.push((
+        "tiny-mass.json",
+        edit(&|v| v["vehicles"][0]["vehicle"]["mass_kg"] = 1e-300.into()),
+        "vehicles[0].vehicle.mass_kg",
+    ));
+    cases.push((
+        "huge-b.json",
+        edit(&|v| v["vehicles"][1]["vehicle"]["stiffness"]["rear"]["b_n_per_m2"] = 1e300.into()),
+        "vehicles[1].vehicle.stiffness.rear.b_n_per_m2",
+    ));
+    cases.push((
+        "gravity.json",
+        edit(&|v| v["environment"]["gravity_mps2"] = 1e308.into()),
+        "environment.gravity_mps2",
+    ));
+    cases.push(("far.json", edit(&|v| v["vehicles"][0]["position"]["x_m"] = 1e300.into()), "vehicles[0].position.x_m"));
+    cases.push((
+        "cg-outside.json",
+        edit(&|v| v["vehicles"][0]["vehicle"]["contour_m"] = serde_json::json!([[1, 1], [-1, 1], [-1, 3], [1, 3]])),
+        "vehicles[0].vehicle.contour_m",
+    ));
+    cases.push((
+        "measured-crush.json",
+        edit(&|v| v["vehicles"][0]["measured"] = serde_json::json!({"crush_m": [0.1, -0.2]})),
+        "vehicles[0].measured.crush_m[1]",
+    ));
     for (name, text, path) in cases {
         let p = write(dir.path(), name, &text);
         let out = dir.path().join(format!("{name}.result"));
@@ -165,4 +193,39 @@ fn the_companion_models_run_and_refuse_bad_input() {
     let o = bin().arg("crush").arg(&p).output().expect("runs");
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("vehicles[1].crush_m"), "{}", stderr(&o));
+    // Magnitudes that gave infinities and NaN with exit 0, refused with their path.
+    let fresh = |file: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(root.join(file)).expect("read")).expect("json")
+    };
+    type Edit = fn(&mut serde_json::Value);
+    let edits: [(&str, &str, Edit, &str); 5] = [
+        (
+            "impulse",
+            "impulse/oblique-offset.json",
+            |v| v["vehicles"][0]["yaw_inertia_kgm2"] = 1e-300.into(),
+            "vehicles[0].yaw_inertia_kgm2",
+        ),
+        (
+            "impulse",
+            "impulse/oblique-offset.json",
+            |v| v["impact"]["point_m"] = serde_json::json!([1e308, 1e308]),
+            "impact.point_m[0]",
+        ),
+        (
+            "impulse",
+            "impulse/backward.json",
+            |v| v["backward"]["post_impact"][0]["speed_kmh"] = 1e300.into(),
+            "backward.post_impact[0].speed_kmh",
+        ),
+        ("crush", "crush/two-cars.json", |v| v["vehicles"][0]["b_n_per_m2"] = 1e-300.into(), "vehicles[0].b_n_per_m2"),
+        ("crush", "crush/two-cars.json", |v| v["vehicles"][0]["mass_kg"] = 1e300.into(), "vehicles[0].mass_kg"),
+    ];
+    for (k, (cmd, file, edit, path)) in edits.into_iter().enumerate() {
+        let mut v = fresh(file);
+        edit(&mut v);
+        let p = write(dir.path(), &format!("big{k}.json"), &v.to_string());
+        let o = bin().arg(cmd).arg(&p).output().expect("runs");
+        assert_eq!(o.status.code(), Some(2), "{path}: {}", stderr(&o));
+        assert!(stderr(&o).contains(path), "{path}: {}", stderr(&o));
+    }
 }

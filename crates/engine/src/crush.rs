@@ -12,6 +12,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::InputError;
+use crate::scenario::{Check, limits};
 
 pub const CRUSH_FORMAT: &str = "recontour-crush/1";
 pub const CRUSH_RESULT_FORMAT: &str = "recontour-crush-result/1";
@@ -102,17 +103,13 @@ pub fn solve(input: &CrushInput) -> Result<CrushResult, Vec<InputError>> {
     }
     for (i, v) in input.vehicles.iter().enumerate() {
         let p = format!("vehicles[{i}]");
-        for (k, x) in [("mass_kg", v.mass_kg), ("b_n_per_m2", v.b_n_per_m2), ("width_m", v.width_m)] {
-            if !(x > 0.0 && x.is_finite()) {
-                errors.push(InputError::new(format!("{p}.{k}"), format!("expected a number > 0, got {x}")));
-            }
-        }
-        if !(v.a_n_per_m >= 0.0 && v.a_n_per_m.is_finite()) {
-            errors.push(InputError::new(
-                format!("{p}.a_n_per_m"),
-                format!("expected a number >= 0, got {}", v.a_n_per_m),
-            ));
-        }
+        let mut c = Check::new();
+        c.range(&format!("{p}.mass_kg"), v.mass_kg, limits::MASS_KG.0, limits::MASS_KG.1);
+        // B is divided by in the crush energy's A²/2B: a B of 1e-300 gave infinities.
+        c.range(&format!("{p}.b_n_per_m2"), v.b_n_per_m2, 1.0, limits::B_N_PER_M2);
+        c.positive_up_to(&format!("{p}.width_m"), v.width_m, limits::SIZE_M);
+        c.range(&format!("{p}.a_n_per_m"), v.a_n_per_m, 0.0, limits::A_N_PER_M);
+        errors.append(&mut c.errors);
         if ![2, 4, 6].contains(&v.crush_m.len()) {
             errors.push(InputError::new(
                 format!("{p}.crush_m"),

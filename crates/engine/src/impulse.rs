@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::InputError;
 use crate::geometry::{V2, cross, perp, rotate};
-use crate::scenario::{Position, Velocity};
+use crate::scenario::{Check, Position, Velocity, limits};
 
 pub const IMPULSE_FORMAT: &str = "recontour-impulse/1";
 pub const IMPULSE_RESULT_FORMAT: &str = "recontour-impulse-result/1";
@@ -202,23 +202,34 @@ fn check(input: &ImpulseInput) -> Result<(), Vec<InputError>> {
     if input.vehicles.len() != 2 {
         errors.push(InputError::new("vehicles", format!("expected exactly 2 vehicles, got {}", input.vehicles.len())));
     }
+    let mut c = Check::new();
     for (i, v) in input.vehicles.iter().enumerate() {
-        if !(v.mass_kg > 0.0 && v.mass_kg.is_finite()) {
-            errors.push(InputError::new(
-                format!("vehicles[{i}].mass_kg"),
-                format!("expected a number > 0, got {}", v.mass_kg),
-            ));
-        }
-        if !(v.yaw_inertia_kgm2 > 0.0 && v.yaw_inertia_kgm2.is_finite()) {
-            errors.push(InputError::new(
-                format!("vehicles[{i}].yaw_inertia_kgm2"),
-                format!("expected a number > 0, got {}", v.yaw_inertia_kgm2),
-            ));
-        }
+        let p = format!("vehicles[{i}]");
+        c.range(&format!("{p}.mass_kg"), v.mass_kg, limits::MASS_KG.0, limits::MASS_KG.1);
+        let (lo, hi) = limits::YAW_INERTIA_KGM2;
+        c.range(&format!("{p}.yaw_inertia_kgm2"), v.yaw_inertia_kgm2, lo, hi);
+        c.coordinate(&format!("{p}.position.x_m"), v.position.x_m, limits::SCENE_M);
+        c.coordinate(&format!("{p}.position.y_m"), v.position.y_m, limits::SCENE_M);
+        c.finite(&format!("{p}.position.heading_deg"), v.position.heading_deg);
         if !(v.velocity.speed_kmh >= 0.0 && v.velocity.speed_kmh < 500.0) {
-            errors.push(InputError::new(format!("vehicles[{i}].velocity.speed_kmh"), "expected a speed in [0, 500)"));
+            c.fail(&format!("{p}.velocity.speed_kmh"), "expected a speed in [0, 500)");
         }
     }
+    if let Some(b) = &input.backward {
+        for (i, v) in b.post_impact.iter().enumerate() {
+            c.range(&format!("backward.post_impact[{i}].speed_kmh"), v.speed_kmh, 0.0, 500.0);
+            if let Some(d) = v.direction_deg {
+                c.finite(&format!("backward.post_impact[{i}].direction_deg"), d);
+            }
+            if let Some(w) = v.yaw_rate_degs {
+                c.range(&format!("backward.post_impact[{i}].yaw_rate_degs"), w, -2000.0, 2000.0);
+            }
+        }
+    }
+    for k in 0..2 {
+        c.coordinate(&format!("impact.point_m[{k}]"), input.impact.point_m[k], limits::SCENE_M);
+    }
+    errors.append(&mut c.errors);
     let c = &input.impact;
     if !(c.restitution >= 0.0 && c.restitution <= 1.0) {
         errors
@@ -227,8 +238,8 @@ fn check(input: &ImpulseInput) -> Result<(), Vec<InputError>> {
     if !(c.friction >= 0.0 && c.friction <= 3.0) {
         errors.push(InputError::new("impact.friction", format!("expected a number in [0, 3], got {}", c.friction)));
     }
-    if !(c.point_m[0].is_finite() && c.point_m[1].is_finite() && c.plane_deg.is_finite()) {
-        errors.push(InputError::new("impact", "expected finite point_m and plane_deg"));
+    if !c.plane_deg.is_finite() {
+        errors.push(InputError::new("impact.plane_deg", "expected a finite angle"));
     }
     if let Some(b) = &input.backward
         && b.post_impact.len() != 2

@@ -369,27 +369,64 @@ pub fn check_format(found: &str, expected: &str, path: &str) -> Result<(), Input
     }
 }
 
-struct Check {
-    errors: Vec<InputError>,
+/// The checks of an input document, collecting every problem with its path; the scenario's, the
+/// impulse model's and CRASH3's inputs share them.
+pub(crate) struct Check {
+    pub(crate) errors: Vec<InputError>,
+}
+
+/// Magnitudes past which an input is refused as no road vehicle's or scene's: a thousand times
+/// and more beyond any real one, so that no real case meets them, while values such as a mass
+/// of 1e-300 kg or a stiffness of 1e300 N/m², which the model turns into infinities and NaN
+/// (a result with `null`s, a stored run no report can read), are refused with their path.
+pub(crate) mod limits {
+    /// 1 kg to 1000 t.
+    pub const MASS_KG: (f64, f64) = (1.0, 1e6);
+    pub const YAW_INERTIA_KGM2: (f64, f64) = (0.1, 1e9);
+    /// Any dimension of a vehicle, and a contour point's distance from its CG.
+    pub const SIZE_M: f64 = 100.0;
+    /// Where anything in a scene can be: 1000 km from its origin.
+    pub const SCENE_M: f64 = 1e6;
+    pub const A_N_PER_M: f64 = 1e9;
+    /// B, a load curve's slope, and (steeper by `e²` and more) an unloading slope.
+    pub const B_N_PER_M2: f64 = 1e11;
+    pub const UNLOADING_N_PER_M2: f64 = 1e13;
+    pub const CURVE_FORCE_N_PER_M: f64 = 1e10;
+    pub const CRUSH_M: f64 = 10.0;
+    pub const GRAVITY_MPS2: f64 = 100.0;
 }
 
 impl Check {
-    fn finite(&mut self, path: &str, v: f64) {
+    pub(crate) fn new() -> Self {
+        Check { errors: Vec::new() }
+    }
+    pub(crate) fn finite(&mut self, path: &str, v: f64) {
         if !v.is_finite() {
             self.errors.push(InputError::new(path, format!("expected a finite number, got {v}")));
         }
     }
-    fn positive(&mut self, path: &str, v: f64) {
+    pub(crate) fn positive(&mut self, path: &str, v: f64) {
         if !(v > 0.0 && v.is_finite()) {
             self.errors.push(InputError::new(path, format!("expected a number > 0, got {v}")));
         }
     }
-    fn range(&mut self, path: &str, v: f64, lo: f64, hi: f64) {
+    pub(crate) fn range(&mut self, path: &str, v: f64, lo: f64, hi: f64) {
         if !(v >= lo && v <= hi) {
             self.errors.push(InputError::new(path, format!("expected a number in [{lo}, {hi}], got {v}")));
         }
     }
-    fn fail(&mut self, path: &str, msg: impl Into<String>) {
+    pub(crate) fn positive_up_to(&mut self, path: &str, v: f64, hi: f64) {
+        if !(v > 0.0 && v <= hi) {
+            self.errors.push(InputError::new(path, format!("expected a number > 0 and at most {hi}, got {v}")));
+        }
+    }
+    /// A coordinate within `limit` of the origin.
+    pub(crate) fn coordinate(&mut self, path: &str, v: f64, limit: f64) {
+        if !(v.abs() <= limit) {
+            self.errors.push(InputError::new(path, format!("expected a coordinate within ±{limit} m, got {v}")));
+        }
+    }
+    pub(crate) fn fail(&mut self, path: &str, msg: impl Into<String>) {
         self.errors.push(InputError::new(path, msg));
     }
 }
@@ -405,9 +442,9 @@ pub fn validate_vehicle(v: &VehicleDef, path: &str) -> Vec<InputError> {
     if v.id.trim().is_empty() {
         c.fail(&format!("{path}.id"), "expected a non-empty vehicle id");
     }
-    c.positive(&format!("{path}.mass_kg"), v.mass_kg);
+    c.range(&format!("{path}.mass_kg"), v.mass_kg, limits::MASS_KG.0, limits::MASS_KG.1);
     if let Some(j) = v.yaw_inertia_kgm2 {
-        c.positive(&format!("{path}.yaw_inertia_kgm2"), j);
+        c.range(&format!("{path}.yaw_inertia_kgm2"), j, limits::YAW_INERTIA_KGM2.0, limits::YAW_INERTIA_KGM2.1);
     }
     for (k, x) in [
         ("length_m", v.length_m),
@@ -416,7 +453,7 @@ pub fn validate_vehicle(v: &VehicleDef, path: &str) -> Vec<InputError> {
         ("track_front_m", v.track_front_m),
         ("track_rear_m", v.track_rear_m),
     ] {
-        c.positive(&format!("{path}.{k}"), x);
+        c.positive_up_to(&format!("{path}.{k}"), x, limits::SIZE_M);
     }
     c.finite(&format!("{path}.front_overhang_m"), v.front_overhang_m);
     c.finite(&format!("{path}.cg_to_front_axle_m"), v.cg_to_front_axle_m);
@@ -446,9 +483,22 @@ pub fn validate_vehicle(v: &VehicleDef, path: &str) -> Vec<InputError> {
             c.fail(&format!("{path}.contour_m"), format!("expected at least 3 points, got {}", pts.len()));
         }
         for (i, p) in pts.iter().enumerate() {
-            if !(p[0].is_finite() && p[1].is_finite()) {
-                c.fail(&format!("{path}.contour_m[{i}]"), "expected finite coordinates");
+            if !(p[0].abs() <= limits::SIZE_M && p[1].abs() <= limits::SIZE_M) {
+                c.fail(
+                    &format!("{path}.contour_m[{i}]"),
+                    format!("expected coordinates within ±{} m of the CG", limits::SIZE_M),
+                );
             }
+        }
+        let ring: Vec<crate::geometry::V2> = pts.iter().map(|p| crate::geometry::V2::new(p[0], p[1])).collect();
+        if c.errors.is_empty()
+            && ring.len() >= 3
+            && !crate::geometry::point_in_polygon(crate::geometry::V2::zeros(), &ring)
+        {
+            c.fail(
+                &format!("{path}.contour_m"),
+                "the contour must enclose the centre of gravity, the origin of the vehicle frame",
+            );
         }
     }
     let zones: [(&str, Option<&ZoneStiffness>); 5] = [
@@ -487,25 +537,39 @@ fn validate_zone(c: &mut Check, z: &ZoneStiffness, path: &str) {
                 }
             }
             for (i, p) in pts.iter().enumerate() {
-                if !(p.force_n_per_m >= 0.0 && p.force_n_per_m.is_finite()) {
-                    c.fail(&format!("{path}.load_curve[{i}].force_n_per_m"), "expected a finite force >= 0");
+                if !(p.force_n_per_m >= 0.0 && p.force_n_per_m <= limits::CURVE_FORCE_N_PER_M) {
+                    c.fail(
+                        &format!("{path}.load_curve[{i}].force_n_per_m"),
+                        format!("expected a force >= 0 and at most {} N/m", limits::CURVE_FORCE_N_PER_M),
+                    );
+                }
+                if !(p.crush_m <= limits::CRUSH_M) {
+                    c.fail(
+                        &format!("{path}.load_curve[{i}].crush_m"),
+                        format!("expected a crush of at most {} m", limits::CRUSH_M),
+                    );
+                }
+            }
+            for (i, w) in pts.windows(2).enumerate() {
+                let slope = (w[1].force_n_per_m - w[0].force_n_per_m) / (w[1].crush_m - w[0].crush_m);
+                if slope > limits::B_N_PER_M2 {
+                    c.fail(
+                        &format!("{path}.load_curve[{}]", i + 1),
+                        format!("the curve rises by {slope:e} N/m² here; at most {} N/m² expected", limits::B_N_PER_M2),
+                    );
                 }
             }
         }
         None => {
             match z.b_n_per_m2 {
                 Some(b) => {
-                    if !(b >= 0.0 && b.is_finite()) {
-                        c.fail(&format!("{path}.b_n_per_m2"), format!("expected a number >= 0, got {b}"));
-                    }
+                    c.range(&format!("{path}.b_n_per_m2"), b, 0.0, limits::B_N_PER_M2);
                 }
                 None => c.fail(&format!("{path}.b_n_per_m2"), "missing: give b_n_per_m2 (or a load_curve)"),
             }
             match z.a_n_per_m {
                 Some(a) => {
-                    if !(a >= 0.0 && a.is_finite()) {
-                        c.fail(&format!("{path}.a_n_per_m"), format!("expected a number >= 0, got {a}"));
-                    }
+                    c.range(&format!("{path}.a_n_per_m"), a, 0.0, limits::A_N_PER_M);
                 }
                 None => c.fail(&format!("{path}.a_n_per_m"), "missing: give a_n_per_m (or a load_curve)"),
             }
@@ -521,7 +585,7 @@ fn validate_zone(c: &mut Check, z: &ZoneStiffness, path: &str) {
         c.range(&format!("{path}.tangential_ratio"), r, 0.0, 10.0);
     }
     if let Some(k) = z.unloading_n_per_m2 {
-        c.positive(&format!("{path}.unloading_n_per_m2"), k);
+        c.positive_up_to(&format!("{path}.unloading_n_per_m2"), k, limits::UNLOADING_N_PER_M2);
     }
 }
 
@@ -536,7 +600,7 @@ pub fn validate(s: &Scenario) -> Result<(), Vec<InputError>> {
         c.range("environment.vehicle_friction", mu, 0.0, 3.0);
     }
     if let Some(g) = s.environment.gravity_mps2 {
-        c.positive("environment.gravity_mps2", g);
+        c.positive_up_to("environment.gravity_mps2", g, limits::GRAVITY_MPS2);
     }
     if let Some(sol) = &s.solver {
         if let Some(dt) = sol.time_step_ms {
@@ -579,14 +643,15 @@ pub fn validate(s: &Scenario) -> Result<(), Vec<InputError>> {
         }
         if let Some(o) = &v.overrides {
             if let Some(m) = o.mass_kg {
-                c.positive(&format!("{p}.overrides.mass_kg"), m);
+                c.range(&format!("{p}.overrides.mass_kg"), m, limits::MASS_KG.0, limits::MASS_KG.1);
             }
             if let Some(j) = o.yaw_inertia_kgm2 {
-                c.positive(&format!("{p}.overrides.yaw_inertia_kgm2"), j);
+                let (lo, hi) = limits::YAW_INERTIA_KGM2;
+                c.range(&format!("{p}.overrides.yaw_inertia_kgm2"), j, lo, hi);
             }
         }
-        c.finite(&format!("{p}.position.x_m"), v.position.x_m);
-        c.finite(&format!("{p}.position.y_m"), v.position.y_m);
+        c.coordinate(&format!("{p}.position.x_m"), v.position.x_m, limits::SCENE_M);
+        c.coordinate(&format!("{p}.position.y_m"), v.position.y_m, limits::SCENE_M);
         c.finite(&format!("{p}.position.heading_deg"), v.position.heading_deg);
         c.range(&format!("{p}.velocity.speed_kmh"), v.velocity.speed_kmh, 0.0, 500.0);
         if let Some(d) = v.velocity.direction_deg {
@@ -609,8 +674,8 @@ pub fn validate(s: &Scenario) -> Result<(), Vec<InputError>> {
             }
         }
         for (k, cp) in v.control_points.iter().enumerate() {
-            c.finite(&format!("{p}.control_points[{k}].x_m"), cp.x_m);
-            c.finite(&format!("{p}.control_points[{k}].y_m"), cp.y_m);
+            c.coordinate(&format!("{p}.control_points[{k}].x_m"), cp.x_m, limits::SCENE_M);
+            c.coordinate(&format!("{p}.control_points[{k}].y_m"), cp.y_m, limits::SCENE_M);
         }
         if let Some(cr) = &v.coca {
             if let Some(t) = cr.t_s {
@@ -626,25 +691,35 @@ pub fn validate(s: &Scenario) -> Result<(), Vec<InputError>> {
         {
             c.fail(&format!("{p}.measured.crush_m"), format!("expected 2, 4 or 6 stations, got {}", cr.len()));
         }
+        if let Some(cr) = v.measured.as_ref().and_then(|m| m.crush_m.as_ref()) {
+            for (k, x) in cr.iter().enumerate() {
+                c.range(&format!("{p}.measured.crush_m[{k}]"), *x, 0.0, limits::CRUSH_M);
+            }
+        }
     }
     for (i, o) in s.obstacles.iter().enumerate() {
         let p = format!("obstacles[{i}]");
         match o {
             Obstacle::Wall { from_m, to_m, thickness_m, friction } => {
+                for (name, end) in [("from_m", from_m), ("to_m", to_m)] {
+                    for (k, x) in end.iter().enumerate() {
+                        c.coordinate(&format!("{p}.{name}[{k}]"), *x, limits::SCENE_M);
+                    }
+                }
                 let len = ((to_m[0] - from_m[0]).powi(2) + (to_m[1] - from_m[1]).powi(2)).sqrt();
                 if !(len > 1e-3) {
                     c.fail(&format!("{p}.to_m"), "a wall needs two distinct end points");
                 }
                 if let Some(t) = thickness_m {
-                    c.positive(&format!("{p}.thickness_m"), *t);
+                    c.positive_up_to(&format!("{p}.thickness_m"), *t, limits::SIZE_M);
                 }
                 if let Some(mu) = friction {
                     c.range(&format!("{p}.friction"), *mu, 0.0, 3.0);
                 }
             }
             Obstacle::Pole { x_m, y_m, diameter_m, friction } => {
-                c.finite(&format!("{p}.x_m"), *x_m);
-                c.finite(&format!("{p}.y_m"), *y_m);
+                c.coordinate(&format!("{p}.x_m"), *x_m, limits::SCENE_M);
+                c.coordinate(&format!("{p}.y_m"), *y_m, limits::SCENE_M);
                 c.range(&format!("{p}.diameter_m"), *diameter_m, 0.01, 20.0);
                 if let Some(mu) = friction {
                     c.range(&format!("{p}.friction"), *mu, 0.0, 3.0);

@@ -102,6 +102,15 @@ impl<F: FnMut(&Progress) -> bool> Observer for F {
 
 const KMH: f64 = 3.6;
 
+/// The first vehicle whose state is no longer finite. The scenario's limits keep every real case
+/// far from that, so this is the last guard that a result never carries NaN or infinities (which
+/// its JSON would write as `null`, and a stored run with them could not be read back).
+fn first_broken(vr: &[VehicleRun]) -> Option<usize> {
+    vr.iter().position(|v| {
+        ![v.pos.x, v.pos.y, v.heading, v.vel.x, v.vel.y, v.omega, v.energy, v.spring_work].iter().all(|x| x.is_finite())
+    })
+}
+
 /// A vehicle's physical state during a run (cloned to repeat a step).
 #[derive(Clone)]
 struct VehicleRun {
@@ -1264,6 +1273,17 @@ fn run(
             }
         }
         steps += 1;
+        if let Some(i) = first_broken(&st.vr) {
+            return Err(SimError::Input(vec![InputError::new(
+                format!("vehicles[{i}]"),
+                format!(
+                    "the run broke down at t = {:.4} s: this vehicle's position, speed or deformation energy is no \
+                     longer a finite number (its mass, inertia and stiffnesses together are outside what the model \
+                     can integrate at this time step)",
+                    st.t
+                ),
+            )]));
+        }
         dt_next = match rep.unloading_dt {
             Some(u) if u < dt && st.t < unloading_until => {
                 diag.unloading_substeps += 1;
@@ -1860,4 +1880,58 @@ pub fn crush_profile(m: &VehicleModel, deformed: &[V2]) -> CrushProfile {
     let stations = station_crush(names[face], width, offset, &m.anchors, deformed, true)
         .map_or_else(|| vec![0.0; 6], |c| c.iter().map(|x| x.unwrap_or(0.0).max(0.0)).collect());
     CrushProfile { face: Some(names[face].into()), stations, width, offset }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A run whose state stops being finite ends with an error naming the vehicle: every state
+    /// variable is watched.
+    #[test]
+    fn a_state_that_is_not_finite_is_found() {
+        let s = crate::json::parse_scenario(include_str!("../../../examples/scenarios/oblique-offset.json"))
+            .expect("example");
+        let d = s.vehicles[0].vehicle.clone().expect("inline");
+        let m = VehicleModel::build(&d, &ModelSettings { nodes: 20, corner_angle_deg: 30.0, rod_slack_m: 1e-4 }, "v")
+            .expect("model");
+        let healthy = VehicleRun {
+            pos: V2::zeros(),
+            heading: 0.0,
+            vel: V2::zeros(),
+            omega: 0.0,
+            u: vec![],
+            u_rel: vec![],
+            u_rel_max_m: 0.0,
+            relaxed_current: false,
+            energy: 0.0,
+            history_version: 0,
+            history: vec![],
+            branches: branches(&m, &vec![SpringHistory::default(); m.springs.len()]),
+            loaded: false,
+            spring_work: 0.0,
+            max_crush: 0.0,
+            node_force: vec![],
+            impacted: false,
+            at_rest: false,
+            force: V2::zeros(),
+            moment: 0.0,
+        };
+        assert_eq!(first_broken(&[healthy.clone(), healthy.clone()]), None);
+        let spoil: [fn(&mut VehicleRun); 8] = [
+            |v| v.pos.x = f64::NAN,
+            |v| v.pos.y = f64::INFINITY,
+            |v| v.heading = f64::NAN,
+            |v| v.vel.x = f64::NEG_INFINITY,
+            |v| v.vel.y = f64::NAN,
+            |v| v.omega = f64::NAN,
+            |v| v.energy = f64::INFINITY,
+            |v| v.spring_work = f64::NAN,
+        ];
+        for f in spoil {
+            let mut b = healthy.clone();
+            f(&mut b);
+            assert_eq!(first_broken(&[healthy.clone(), b]), Some(1));
+        }
+    }
 }
