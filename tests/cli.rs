@@ -53,6 +53,13 @@ fn a_good_scenario_gives_a_valid_result_file() {
     let mut written = r.clone();
     written.history = None;
     assert_eq!(printed, written);
+    // The same file with a byte order mark in front, as Windows editors save it: the same run.
+    let text = std::fs::read_to_string(example()).expect("example");
+    let bom = write(dir.path(), "bom.json", &format!("\u{feff}{text}"));
+    let o = simulate(&bom, &["--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let with_bom: recontour_engine::SimResult = serde_json::from_slice(&o.stdout).expect("json on stdout");
+    assert_eq!(with_bom, printed);
 }
 
 #[test]
@@ -127,6 +134,14 @@ fn bad_input_exits_2_and_names_the_json_path() {
         "cg-outside.json",
         edit(&|v| v["vehicles"][0]["vehicle"]["contour_m"] = serde_json::json!([[1, 1], [-1, 1], [-1, 3], [1, 3]])),
         "vehicles[0].vehicle.contour_m",
+    ));
+    cases.push((
+        "half-step.json",
+        edit(&|v| {
+            v["solver"]["time_step_ms"] = 0.015.into();
+            v["solver"]["step_check"] = true.into();
+        }),
+        "solver.step_check",
     ));
     cases.push((
         "measured-crush.json",

@@ -63,6 +63,34 @@ fn a_report_is_recorded_and_verifies_and_a_damaged_one_does_not() {
     assert!(text.contains("FAIL result.json matches the manifest"), "{text}");
     assert!(text.contains("vs_kmh: attached 35.0"), "{text}");
 
+    // A second report at once gets an identifier of its own; one whose file cannot be written
+    // (no such folder) is refused before it is built, and the case records neither it nor its audit entry.
+    let second = dir.path().join("second.pdf");
+    ok(&db, &["report", "K-7", "--out", second.to_str().expect("utf8")]);
+    let id = |p: &std::path::Path| {
+        let v: serde_json::Value = serde_json::from_str(
+            &ok(&db, &["verify", p.to_str().expect("utf8"), "--json"])
+                .lines()
+                .take_while(|l| !l.ends_with("verified"))
+                .collect::<Vec<_>>()
+                .join("\n"),
+        )
+        .expect("json");
+        v["manifest"]["report_id"].as_str().unwrap_or_default().to_string()
+    };
+    let (a, b) = (id(&pdf), id(&second));
+    assert!(a.starts_with("K-7-R") && b.starts_with("K-7-R") && a != b, "{a} and {b}");
+    let show = |db: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&ok(db, &["case", "show", "K-7", "--json"])).expect("json")
+    };
+    let before = show(&db);
+    let nowhere = dir.path().join("no-such-folder").join("r.pdf");
+    let o = run(&db, &["report", "K-7", "--out", nowhere.to_str().expect("utf8")]);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("does not exist"), "{}", String::from_utf8_lossy(&o.stderr));
+    let after = show(&db);
+    assert_eq!((&after["reports"], &after["audit"]), (&before["reports"], &before["audit"]), "nothing recorded");
+
     // Not a report: exit 2 naming the file.
     let junk = dir.path().join("junk.pdf");
     std::fs::write(&junk, b"%PDF-1.7\nnot really").expect("write");

@@ -17,6 +17,9 @@ pub struct BuiltReport {
     pub pdf: Vec<u8>,
     pub report: Option<Report>,
     pub report_id: String,
+    /// The run it reports and its title in the case, for [`record_built`].
+    pub run_uuid: String,
+    pub title: String,
 }
 
 fn now_unix() -> i64 {
@@ -93,8 +96,14 @@ pub async fn build_report(
         .collect();
 
     let t = now_unix();
-    let report_id =
-        format!("{case}-R{}", recontour_report::utc_text(t).replace(['-', ' ', ':'], "").trim_end_matches("UTC"));
+    // To the second, and numbered on when the case holds a report of that second already: the
+    // minute alone gave two reports made in one minute the same identifier.
+    let stamp = format!("{case}-R{}", recontour_report::utc_stamp(t));
+    let taken = |id: &str| detail.reports.iter().any(|r| r.title.starts_with(&format!("Report {id} ")));
+    let report_id = std::iter::once(stamp.clone())
+        .chain((2..).map(|k| format!("{stamp}-{k}")))
+        .find(|id| !taken(id))
+        .unwrap_or(stamp);
     let input = ReportInput {
         detail: &detail,
         run: &run,
@@ -111,13 +120,19 @@ pub async fn build_report(
         created_text: recontour_report::utc_text(t),
     };
     let pdf = recontour_report::build(&input).map_err(|e| AppError::Input(vec![e.to_string()]))?;
-    let report = if record {
-        let title = format!("Report {report_id} ({} v{})", run.scenario_name, run.scenario_version);
-        Some(store.record_report(case, Some(&run.uuid), &title, &pdf).await?)
-    } else {
-        None
-    };
-    Ok(BuiltReport { pdf, report, report_id })
+    let title = format!("Report {report_id} ({} v{})", run.scenario_name, run.scenario_version);
+    let mut built = BuiltReport { pdf, report: None, report_id, run_uuid: run.uuid.clone(), title };
+    if record {
+        record_built(store, case, &mut built).await?;
+    }
+    Ok(built)
+}
+
+/// Records a report built with `record` false in its case (the command line writes the file
+/// first, so that a case never lists a report whose file could not be written).
+pub async fn record_built(store: &Store, case: &str, built: &mut BuiltReport) -> Result<()> {
+    built.report = Some(store.record_report(case, Some(&built.run_uuid), &built.title, &built.pdf).await?);
+    Ok(())
 }
 
 async fn stored_pdf(store: &Store, case: &str, report_uuid: &str) -> Result<Vec<u8>> {

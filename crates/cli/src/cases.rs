@@ -541,10 +541,23 @@ pub fn report(
         .ok_or_else(|| Failure::input(format!("error: unknown paper '{paper}'")))?;
     runtime()?.block_on(async {
         let store = open(a).await?;
-        let r = recontour_app::reports::build_report(&store, case, run, paper, qualification, record).await;
+        // Built, written and only then recorded: a case lists no report whose file is missing.
+        let built = async {
+            if record {
+                store.case(case).await.map_err(store_failure)?.writable().map_err(store_failure)?;
+            }
+            let mut r = recontour_app::reports::build_report(&store, case, run, paper, qualification, false)
+                .await
+                .map_err(app_failure)?;
+            crate::write_atomic(out, &r.pdf)?;
+            if record {
+                recontour_app::reports::record_built(&store, case, &mut r).await.map_err(app_failure)?;
+            }
+            Ok::<_, Failure>(r)
+        }
+        .await;
         store.close().await;
-        let r = r.map_err(app_failure)?;
-        crate::write_atomic(out, &r.pdf)?;
+        let r = built?;
         say!("{}: report {} of case {case}, {} bytes", out.display(), r.report_id, r.pdf.len());
         if let Some(rep) = &r.report {
             say!("recorded in the case as {} (sha256 {})", rep.uuid, rep.pdf_sha256);

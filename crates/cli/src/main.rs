@@ -283,6 +283,10 @@ impl Failure {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Err(f) = check_outputs(&cli.command) {
+        eprintln!("{}", f.message);
+        return ExitCode::from(f.code);
+    }
     let r = match cli.command {
         Command::Simulate { scenario, out, history, check_step, json, library } => {
             simulate(&scenario, out.as_deref(), RunChoices { history, check_step }, json, &library)
@@ -393,8 +397,68 @@ fn verify(path: &Path, json: bool) -> Result<(), Failure> {
     }
 }
 
+/// A text file; a UTF-8 byte order mark, which Windows editors write at the start of JSON files,
+/// is not part of the text (serde_json read it as an unexpected value at line 1, column 1).
 pub(crate) fn read(path: &Path) -> Result<String, Failure> {
-    std::fs::read_to_string(path).map_err(|e| Failure::input(format!("error: {}: cannot read: {e}", path.display())))
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Failure::input(format!("error: {}: cannot read: {e}", path.display())))?;
+    Ok(match text.strip_prefix('\u{feff}') {
+        Some(rest) => rest.to_string(),
+        None => text,
+    })
+}
+
+/// The files a command writes and the files it reads, so that where its outputs go is checked
+/// before it computes: a report or study is recorded in the case before its file is written,
+/// and a run can take minutes.
+fn files(c: &Command) -> (Vec<&Path>, Vec<&Path>) {
+    match c {
+        Command::Simulate { scenario, out, .. } => (out.iter().map(|p| p.as_path()).collect(), vec![scenario]),
+        Command::Montecarlo { scenario, spec, out, .. } => {
+            (out.iter().map(|p| p.as_path()).collect(), vec![Path::new(scenario), spec])
+        }
+        Command::Fit { scenario, unknowns, out, scenario_out, .. } => {
+            (out.iter().chain(scenario_out).map(|p| p.as_path()).collect(), vec![Path::new(scenario), unknowns])
+        }
+        Command::Report { out, .. } => (vec![out], vec![]),
+        Command::ExportDxf { vehicle, out, .. } => (vec![out], vec![Path::new(vehicle)]),
+        Command::ImportDxf(a) => (vec![&a.out], vec![&a.dxf]),
+        Command::Impulse { input, out, .. } | Command::Crush { input, out, .. } => {
+            (out.iter().map(|p| p.as_path()).collect(), vec![input])
+        }
+        Command::Overlay { photo, points, result, out, photo_out, record, .. } => (
+            std::iter::once(out).chain(photo_out).chain(record).map(|p| p.as_path()).collect(),
+            vec![photo, points, result],
+        ),
+        _ => (vec![], vec![]),
+    }
+}
+
+/// Each output must go into a folder that exists, not onto a folder, and not over one of the
+/// command's inputs or another of its outputs.
+fn check_outputs(c: &Command) -> Result<(), Failure> {
+    let (outs, ins) = files(c);
+    let same = |a: &Path, b: &Path| match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => a == b,
+    };
+    for (k, out) in outs.iter().enumerate() {
+        let bad = |why: String| Err(Failure::input(format!("error: {}: {why}", out.display())));
+        if out.is_dir() {
+            return bad("is a folder; give a file name".into());
+        }
+        let dir = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        if !dir.is_dir() {
+            return bad(format!("cannot be written: the folder {} does not exist", dir.display()));
+        }
+        if let Some(i) = ins.iter().find(|i| same(out, i)) {
+            return bad(format!("would overwrite the input {}; give another file name", i.display()));
+        }
+        if outs[..k].iter().any(|o| same(out, o)) {
+            return bad("is given for two outputs".into());
+        }
+    }
+    Ok(())
 }
 
 /// Writes through a temporary file in the same folder, so a reader never sees half a file.

@@ -605,6 +605,14 @@ pub fn validate(s: &Scenario) -> Result<(), Vec<InputError>> {
     if let Some(sol) = &s.solver {
         if let Some(dt) = sol.time_step_ms {
             c.range("solver.time_step_ms", dt, 0.01, 50.0);
+            // The check runs at half the step, which must be a step of its own (before the run,
+            // not after it).
+            if sol.step_check == Some(true) && (0.01..0.02).contains(&dt) {
+                c.fail(
+                    "solver.step_check",
+                    format!("the check runs at half the time step, {} ms, below the smallest step of 0.01 ms", dt / 2.0),
+                );
+            }
         }
         if let Some(t) = sol.max_time_s {
             c.range("solver.max_time_s", t, 0.001, 600.0);

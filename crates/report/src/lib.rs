@@ -270,6 +270,11 @@ pub fn utc_text(unix_s: i64) -> String {
     format!("{}-{}-{} {}:{} UTC", &d[2..6], &d[6..8], &d[8..10], &d[10..12], &d[12..14])
 }
 
+/// `YYYYMMDDHHMMSS` in UTC, for identifiers.
+pub fn utc_stamp(unix_s: i64) -> String {
+    pdf_date(unix_s)[2..16].to_string()
+}
+
 fn pdf_date(unix_s: i64) -> String {
     let (days, secs) = (unix_s.div_euclid(86_400), unix_s.rem_euclid(86_400));
     // Civil date from days since 1970 (Howard Hinnant's algorithm).
