@@ -60,6 +60,11 @@ fn a_good_scenario_gives_a_valid_result_file() {
     assert!(o.status.success(), "{}", stderr(&o));
     let with_bom: recontour_engine::SimResult = serde_json::from_slice(&o.stdout).expect("json on stdout");
     assert_eq!(with_bom, printed);
+    // Standard output on a full disk: an error and exit code 1, not a success with nothing written.
+    let full = std::fs::OpenOptions::new().write(true).open("/dev/full").expect("/dev/full");
+    let o = bin().arg("simulate").arg(example()).arg("--json").stdout(full).output().expect("runs");
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("cannot write to standard output"), "{}", stderr(&o));
 }
 
 #[test]
@@ -142,6 +147,14 @@ fn bad_input_exits_2_and_names_the_json_path() {
             v["solver"]["step_check"] = true.into();
         }),
         "solver.step_check",
+    ));
+    cases.push((
+        "endless.json",
+        edit(&|v| {
+            v["solver"]["time_step_ms"] = 0.01.into();
+            v["solver"]["max_time_s"] = 600.into();
+        }),
+        "solver.max_time_s",
     ));
     cases.push((
         "measured-crush.json",

@@ -11,15 +11,13 @@ use clap::{Parser, Subcommand};
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
-/// `println!` that ends the program quietly when standard output is closed (`recontour … | head`)
-/// instead of panicking.
+/// `println!` that ends the program quietly when standard output is closed (`recontour … | head`),
+/// instead of panicking, and with an error when it cannot be written ([`stdout_failed`]).
 macro_rules! say {
     ($($t:tt)*) => {{
         use std::io::Write as _;
         if let Err(e) = writeln!(std::io::stdout(), $($t)*) {
-            if e.kind() == std::io::ErrorKind::BrokenPipe {
-                std::process::exit(0);
-            }
+            $crate::stdout_failed(e);
         }
     }};
 }
@@ -29,11 +27,20 @@ macro_rules! say_raw {
     ($($t:tt)*) => {{
         use std::io::Write as _;
         if let Err(e) = write!(std::io::stdout(), $($t)*) {
-            if e.kind() == std::io::ErrorKind::BrokenPipe {
-                std::process::exit(0);
-            }
+            $crate::stdout_failed(e);
         }
     }};
+}
+
+/// A reader that stopped reading (`| head`) ends the command quietly; any other failure to
+/// write standard output (a full disk behind `> file`) is an error, not a success with nothing
+/// written.
+fn stdout_failed(e: std::io::Error) -> ! {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        std::process::exit(0);
+    }
+    eprintln!("error: cannot write to standard output: {e}");
+    std::process::exit(1);
 }
 
 mod cases;
@@ -326,6 +333,10 @@ fn main() -> ExitCode {
             })
         }),
     };
+    // What is still buffered is written now, where its failure can still be reported.
+    if let Err(e) = std::io::Write::flush(&mut std::io::stdout()) {
+        stdout_failed(e);
+    }
     match r {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {

@@ -375,6 +375,9 @@ pub(crate) struct Check {
     pub(crate) errors: Vec<InputError>,
 }
 
+/// The most time steps a run may take (see `validate`).
+pub const MAX_STEPS: f64 = 2e6;
+
 /// Magnitudes past which an input is refused as no road vehicle's or scene's: a thousand times
 /// and more beyond any real one, so that no real case meets them, while values such as a mass
 /// of 1e-300 kg or a stiffness of 1e300 N/m², which the model turns into infinities and NaN
@@ -610,12 +613,30 @@ pub fn validate(s: &Scenario) -> Result<(), Vec<InputError>> {
             if sol.step_check == Some(true) && (0.01..0.02).contains(&dt) {
                 c.fail(
                     "solver.step_check",
-                    format!("the check runs at half the time step, {} ms, below the smallest step of 0.01 ms", dt / 2.0),
+                    format!(
+                        "the check runs at half the time step, {} ms, below the smallest step of 0.01 ms",
+                        dt / 2.0
+                    ),
                 );
             }
         }
         if let Some(t) = sol.max_time_s {
             c.range("solver.max_time_s", t, 0.001, 600.0);
+        }
+        // A bound on the run's length (and on its history's memory: 600 s at 0.01 ms would be
+        // 60 million steps, some 50 GB of history), far above any real run-out at any real step.
+        let dt = sol.time_step_ms.unwrap_or(crate::defaults::TIME_STEP_MS);
+        let t = sol.max_time_s.unwrap_or(crate::defaults::MAX_TIME_S);
+        let steps = t * 1000.0 / dt * if sol.step_check == Some(true) { 2.0 } else { 1.0 };
+        if steps > MAX_STEPS {
+            c.fail(
+                "solver.max_time_s",
+                format!(
+                    "{t} s at {dt} ms{} are {steps:.0} steps, more than {MAX_STEPS:.0}: shorten max_time_s or \
+                     lengthen time_step_ms",
+                    if sol.step_check == Some(true) { " (halved by the step check)" } else { "" }
+                ),
+            );
         }
         if let Some(n) = sol.nodes_per_vehicle
             && !(8..=2000).contains(&n)
