@@ -89,6 +89,12 @@ fn bad_input_exits_2_and_names_the_json_path() {
         serde_json::to_string_pretty(&v).expect("json")
     };
     cases.push(("syntax.json", "{ \"format\": \"recontour-scenario/1\", ".into(), "line"));
+    // Cut inside a vehicle: the path up to the cut, not a `?` for the place never reached.
+    cases.push((
+        "cut.json",
+        "{\"format\":\"recontour-scenario/1\",\"vehicles\":[{\"vehicle\":{\"mass_kg\":".into(),
+        "at vehicles[0].vehicle.mass_kg: EOF",
+    ));
     cases.push((
         "unknown-key.json",
         edit(&|v| v["vehicles"][0]["velocity"]["speed_kph"] = 50.into()),

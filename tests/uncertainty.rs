@@ -174,6 +174,11 @@ fn bad_study_input_names_the_file_and_place_and_exits_2() {
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("spec.json") && err.contains("parameters[0].distribution") && err.contains("sd"), "{err}");
+    // A sample count out of range is the option's error, not the spec file's.
+    let o = run(&db, &["montecarlo", example, "--spec", p(&spec), "-n", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("--samples") && err.contains("1..=1000000") && !err.contains("spec.json"), "{err}");
     let unknowns = d.path().join("u.json");
     std::fs::write(
         &unknowns,

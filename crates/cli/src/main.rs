@@ -97,8 +97,9 @@ enum Command {
         #[arg(long, value_name = "SPEC.json")]
         spec: PathBuf,
         /// Number of samples.
-        #[arg(short = 'n', long = "samples", default_value_t = 1000)]
-        n: usize,
+        #[arg(short = 'n', long = "samples", default_value_t = 1000,
+              value_parser = clap::value_parser!(u64).range(1..=recontour_uncertainty::montecarlo::MAX_SAMPLES as u64))]
+        n: u64,
         /// Seed of the random draws: the same seed gives the same result on any machine.
         #[arg(long, default_value_t = 1)]
         seed: u64,
@@ -299,7 +300,7 @@ fn main() -> ExitCode {
             simulate(&scenario, out.as_deref(), RunChoices { history, check_step }, json, &library)
         }
         Command::Montecarlo { scenario, spec, n, seed, out, json, study } => {
-            studies::montecarlo(&scenario, &spec, n, seed, out.as_deref(), json, &study)
+            studies::montecarlo(&scenario, &spec, n as usize, seed, out.as_deref(), json, &study)
         }
         Command::Fit { scenario, unknowns, out, scenario_out, json, study } => {
             studies::fit(&scenario, &unknowns, out.as_deref(), scenario_out.as_deref(), json, &study)

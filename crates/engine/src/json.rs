@@ -12,7 +12,10 @@ pub fn parse<T: DeserializeOwned>(text: &str) -> Result<T, InputError> {
     r.map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
-        let path = if path == "." || path == "?" { String::new() } else { path };
+        // `?` stands for a place the parser never reached (the text ended there): the path up
+        // to it is where the text is cut, and the message says where.
+        let path = path.trim_end_matches('?').trim_end_matches('.');
+        let path = if path.is_empty() { String::new() } else { path.to_string() };
         let msg = inner.to_string();
         InputError::new(path, msg)
     })
