@@ -92,8 +92,8 @@ fn bad_input_exits_2_and_names_the_json_path() {
     // Cut inside a vehicle: the path up to the cut, not a `?` for the place never reached.
     cases.push((
         "cut.json",
-        "{\"format\":\"recontour-scenario/1\",\"vehicles\":[{\"vehicle\":{\"mass_kg\":".into(),
-        "at vehicles[0].vehicle.mass_kg: EOF",
+        "{\"format\":\"recontour-scenario/1\",\"vehicles\":[{\"vehicle\":{".into(),
+        "at vehicles[0].vehicle: EOF",
     ));
     cases.push((
         "unknown-key.json",
