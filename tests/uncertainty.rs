@@ -174,6 +174,14 @@ fn bad_study_input_names_the_file_and_place_and_exits_2() {
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("spec.json") && err.contains("parameters[0].distribution") && err.contains("sd"), "{err}");
+    // A case's study uses the store's library: a --library beside --case is refused, not ignored.
+    let o = run(&db, &["montecarlo", example, "--spec", p(&spec), "--case", "F-1", "--library", "/nowhere"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("cannot be used with"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     // A sample count out of range is the option's error, not the spec file's.
     let o = run(&db, &["montecarlo", example, "--spec", p(&spec), "-n", "0"]);
     assert_eq!(o.status.code(), Some(2));

@@ -16,8 +16,9 @@ pub struct StudyArgs {
     /// NAME or NAME@VERSION).
     #[arg(long, value_name = "CASE")]
     case: Option<String>,
-    /// A folder of the user's own vehicle files, besides the shipped library (without --case).
-    #[arg(long, value_name = "DIR")]
+    /// A folder of the user's own vehicle files, besides the shipped library (without --case:
+    /// a case's studies use the case store's library, as its runs do).
+    #[arg(long, value_name = "DIR", conflicts_with = "case")]
     library: Vec<PathBuf>,
     #[command(flatten)]
     store: StoreArgs,
