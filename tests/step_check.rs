@@ -169,3 +169,23 @@ fn the_rebound_of_an_offset_frontal_impact_converges_in_the_time_step() {
         assert!((c.delta_v_kmh - f.delta_v_kmh).abs() < 1.0);
     }
 }
+
+/// Bodies that close by more than a quarter metre per step are warned about before anything
+/// else: at 500 km/h each and 50 ms the example's cars jump 14 m per step and are never found in
+/// contact, and even a run that finds the contact resolves it in a few steps.
+#[test]
+fn a_step_too_coarse_for_the_closing_speed_is_warned_about() {
+    let coarse = |a: f64, b: f64, dt: f64| {
+        let mut s = with_tyres(a, b, 150.0, 0.0);
+        s.solver.get_or_insert_with(Default::default).time_step_ms = Some(dt);
+        let r = simulate(&s, &RunOptions::default(), &mut NoObserver).expect("runs");
+        r.diagnostics.warnings.iter().find(|w| w.contains("per time step")).cloned()
+    };
+    assert_eq!(coarse(50.0, 40.0, 5.0), None, "the example at its own step");
+    let w = coarse(499.0, 499.0, 50.0).expect("a warning");
+    assert!(w.contains("vehicles \"A\" and \"B\"") && w.contains("step_check"), "{w}");
+    // The closing speed along the line of the CGs: 50 and 40 km/h at 30 degrees close at about
+    // 25 m/s, so at 20 ms by about half a metre a step.
+    let w = coarse(50.0, 40.0, 20.0).expect("a warning");
+    assert!(w.contains("per time step of 20 ms"), "{w}");
+}

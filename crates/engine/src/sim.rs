@@ -102,6 +102,44 @@ impl<F: FnMut(&Progress) -> bool> Observer for F {
 
 const KMH: f64 = 3.6;
 
+/// Approach per time step beyond which a run warns: a contact is then met and resolved in a
+/// few steps, and at many times this (a vehicle's width per step) bodies can pass through each
+/// other between two steps without ever being found in contact.
+const COARSE_APPROACH_M: f64 = 0.25;
+
+/// Warnings for pairs of vehicles (and vehicles with obstacles) whose initial closing speed moves
+/// them more than [`COARSE_APPROACH_M`] towards each other in one time step.
+fn coarse_step_warnings(vr: &[VehicleRun], s: &Scenario, dt: f64, obstacles: bool) -> Vec<String> {
+    let mut out = Vec::new();
+    let advice = "the contact is resolved in few steps, and bodies can pass through each other within one; \
+                  check the run at half the step (solver.step_check) or take a smaller time_step_ms";
+    for i in 0..vr.len() {
+        for j in i + 1..vr.len() {
+            let (d, dv) = (vr[j].pos - vr[i].pos, vr[j].vel - vr[i].vel);
+            let closing = if d.norm() > 0.0 { -dv.dot(&d) / d.norm() } else { dv.norm() };
+            if closing * dt > COARSE_APPROACH_M {
+                out.push(format!(
+                    "vehicles \"{}\" and \"{}\" close at {:.0} km/h, {:.2} m per time step of {} ms: {advice}",
+                    s.vehicles[i].id,
+                    s.vehicles[j].id,
+                    closing * KMH,
+                    closing * dt,
+                    dt * 1000.0
+                ));
+            }
+        }
+        if obstacles && vr[i].vel.norm() * dt > COARSE_APPROACH_M {
+            out.push(format!(
+                "vehicle \"{}\" moves {:.2} m per time step of {} ms in a scene with obstacles: {advice}",
+                s.vehicles[i].id,
+                vr[i].vel.norm() * dt,
+                dt * 1000.0
+            ));
+        }
+    }
+    out
+}
+
 /// The first vehicle whose state is no longer finite. The scenario's limits keep every real case
 /// far from that, so this is the last guard that a result never carries NaN or infinities (which
 /// its JSON would write as `null`, and a stored run with them could not be read back).
@@ -1232,6 +1270,7 @@ fn run(
     let mut mom_res: f64 = 0.0;
     let mut ang_res: f64 = 0.0;
     let mut diag = Diagnostics::default();
+    diag.warnings.extend(coarse_step_warnings(&st.vr, s, setup.dt, !run.obstacles.is_empty()));
     let mut impacts: Vec<ImpactSummary> = Vec::new();
     let mut open_impact: Option<OpenImpact> = None;
     let mut hist = opts.history.then(|| History {
