@@ -510,8 +510,9 @@ type Resolved = (FitSpec, Vec<Component>, Vec<Vec<f64>>, Vec<Input>);
 /// Checks the spec against the scenario and fills in every default.
 fn resolve_spec(scenario: &Scenario, spec: &FitSpec, template: &Template) -> Result<Resolved> {
     let mut errors = Vec::new();
-    if spec.format != SPEC_FORMAT {
-        errors.push(format!("format: expected \"{SPEC_FORMAT}\", got \"{}\"", spec.format));
+    // The same rule as when the file is read: a later minor version (`/1.1`) is read too.
+    if let Err(e) = recontour_engine::scenario::check_format(&spec.format, SPEC_FORMAT, "format") {
+        errors.push(format!("format: {}", e.message));
     }
     let mut out = spec.clone();
     if spec.unknowns.is_empty() {

@@ -177,8 +177,9 @@ struct Prepared<'a> {
 fn prepare<'a>(scenario: &Scenario, spec: &'a Spec, n: usize) -> Result<Prepared<'a>> {
     let template = Template::new(scenario)?;
     let mut errors = Vec::new();
-    if spec.format != SPEC_FORMAT {
-        errors.push(format!("format: expected \"{SPEC_FORMAT}\", got \"{}\"", spec.format));
+    // The same rule as when the file is read: a later minor version (`/1.1`) is read too.
+    if let Err(e) = recontour_engine::scenario::check_format(&spec.format, SPEC_FORMAT, "format") {
+        errors.push(format!("format: {}", e.message));
     }
     if n == 0 || n > MAX_SAMPLES {
         errors.push(format!("samples: {n} is outside 1..={MAX_SAMPLES}"));

@@ -369,3 +369,19 @@ fn a_fit_stopped_in_its_first_simplex_answers_instead_of_panicking() {
     let r = fit::fit(&s, &spec, &Unmonitored).expect("a fit out of budget is a result");
     assert!(!r.converged && r.termination.contains("budget"), "{}", r.termination);
 }
+
+/// A spec of a later minor version is read as the file reader reads it (it was read, then
+/// refused by the study).
+#[test]
+fn a_later_minor_version_of_a_spec_runs() {
+    let s = oblique();
+    let mut v: serde_json::Value = serde_json::to_value(spread()).expect("json");
+    v["format"] = "recontour-montecarlo/1.1".into();
+    montecarlo::run(&s, &spec(v), 2, 1, &Unmonitored).expect("a /1.1 spec runs");
+    let mut f = speeds_spec(50.0, 40.0, 5.0);
+    f.format = "recontour-fit/1.1".into();
+    f.max_evaluations = Some(10);
+    let mut m = oblique();
+    measure_rest(&mut m);
+    fit::fit(&m, &f, &Unmonitored).expect("a /1.1 fit spec runs");
+}
