@@ -269,6 +269,10 @@ fn arcs_with_absurd_or_many_turn_angles_are_read_without_looping() {
     let k = i.skipped.iter().find(|k| k.entity == "ARC").expect("skipped arcs");
     assert_eq!((k.count, k.handles.clone()), (2, vec!["2A".to_string(), "2B".to_string()]));
     assert!(k.to_string().ends_with("(handle 2A, 2B)"), "{k}");
+    // An arc without a handle in the file: none listed (the reader makes one up).
+    let i = import(outline(&arc("1e20", "0")).as_bytes(), "r12.dxf", &ImportOptions::default()).expect("read");
+    let k = i.skipped.iter().find(|k| k.entity == "ARC").expect("skipped arc");
+    assert!(k.handles.is_empty() && k.to_string().ends_with("plausible size"), "{k}");
     // 0 to 1080 degrees: one circle, inside the outline (an inner loop, as a drawn wheel is).
     let i = import(outline(&arc("0", "1080")).as_bytes(), "turns.dxf", &ImportOptions::default()).expect("read");
     assert!(i.skipped.is_empty(), "{:?}", i.skipped);
@@ -315,6 +319,14 @@ fn inserts_that_expand_without_end_are_refused_and_absurd_scales_skipped() {
         .expect("read");
     assert!((i.length_m - 4.0).abs() < 1e-12, "the outline is still found");
     assert!(i.skipped.iter().any(|k| k.reason.contains("beyond 1e10")), "{:?}", i.skipped);
+    // A skipped entity of a block is named by the INSERT that places it, the one a CAD program
+    // selects in the drawing (the reader renumbers the entities of blocks).
+    let mut placed = insert("W", 10.0, 1e300);
+    placed.insert_str("0\nINSERT\n".len(), "5\n4D\n");
+    let block = vec![("W".to_string(), "0\nLINE\n5\n3C\n8\nCAR\n10\n0\n20\n0\n11\n1\n21\n1\n".to_string())];
+    let i = import(with_blocks(&block, &placed).as_bytes(), "handles.dxf", &ImportOptions::default()).expect("read");
+    let k = i.skipped.iter().find(|k| k.reason.contains("beyond 1e10")).expect("skipped");
+    assert_eq!(k.handles, vec!["4D".to_string()], "{k}");
 }
 
 #[test]

@@ -150,9 +150,10 @@ pub struct Skipped {
     pub reason: String,
     pub count: usize,
     /// The drawing's handles (hexadecimal, as in the file's group 5 and in a CAD program's
-    /// properties) of the first [`SKIPPED_HANDLES`] such entities, so that they can be found; an
-    /// entity of a block counts once however often it is inserted. Drawings without handles
-    /// (some R12 writers) leave it empty.
+    /// properties) of the first [`SKIPPED_HANDLES`] such entities, so that they can be found. An
+    /// entity of a block is named by the handle of the INSERT (in model space) that places it,
+    /// which is what a CAD program selects. Only handles written in the file are listed (the DXF
+    /// reader makes up handles where a file has none, as some R12 writers and binary DXF do).
     pub handles: Vec<String>,
 }
 
@@ -164,7 +165,8 @@ impl std::fmt::Display for Skipped {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "skipped {} {}: {}", self.count, self.entity, self.reason)?;
         if !self.handles.is_empty() {
-            let more = if self.count > self.handles.len() { ", …" } else { "" };
+            let more =
+                if self.handles.len() == SKIPPED_HANDLES && self.count > self.handles.len() { ", …" } else { "" };
             write!(f, " (handle {}{more})", self.handles.join(", "))?;
         }
         Ok(())
@@ -266,6 +268,7 @@ pub fn import(bytes: &[u8], file: &str, opts: &ImportOptions) -> Result<Imported
         read: BTreeMap::new(),
         skipped: BTreeMap::new(),
         handle: 0,
+        file_handles: written_handles(bytes),
         geometry_layers: BTreeMap::new(),
         points: 0,
         visits: 0,
@@ -359,6 +362,18 @@ pub fn import(bytes: &[u8], file: &str, opts: &ImportOptions) -> Result<Imported
         length_m: length,
         width_m: width,
     })
+}
+
+/// The handles an ASCII DXF file writes: the values of its group-5 pairs (code and value on lines
+/// of their own). A binary DXF gives none.
+fn written_handles(bytes: &[u8]) -> std::collections::HashSet<u64> {
+    let text = String::from_utf8_lossy(bytes);
+    let lines: Vec<&str> = text.lines().collect();
+    lines
+        .chunks_exact(2)
+        .filter(|p| p[0].trim() == "5")
+        .filter_map(|p| u64::from_str_radix(p[1].trim(), 16).ok())
+        .collect()
 }
 
 /// A DXF file starts (after optional `999` comments) with `0` / `SECTION`, or is a binary DXF.
@@ -570,9 +585,11 @@ struct Flattener<'a> {
     pieces: Vec<Piece>,
     read: BTreeMap<String, usize>,
     skipped: BTreeMap<(String, String), (usize, Vec<u64>)>,
-    /// Handle of the entity being flattened, which every skip is of: set when `entity` starts,
-    /// and every skip of an INSERT comes before it flattens its block's entities.
+    /// Handle of the model-space entity being flattened (for an entity of a block, its INSERT's),
+    /// which every skip is of; 0 when the file does not write it.
     handle: u64,
+    /// The handles the file writes (group 5 of its text).
+    file_handles: std::collections::HashSet<u64>,
     /// Outline-geometry entities per layer, for messages about layers.
     geometry_layers: BTreeMap<String, usize>,
     points: usize,
@@ -631,7 +648,9 @@ impl Flattener<'_> {
         if self.points > MAX_POINTS || self.visits > MAX_ENTITY_VISITS {
             return;
         }
-        self.handle = e.common.handle.0;
+        if depth == 0 {
+            self.handle = if self.file_handles.contains(&e.common.handle.0) { e.common.handle.0 } else { 0 };
+        }
         if e.common.is_in_paper_space {
             self.skip(&type_name(&e.specific), "in paper space");
             return;
