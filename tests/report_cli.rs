@@ -88,8 +88,27 @@ fn a_report_is_recorded_and_verifies_and_a_damaged_one_does_not() {
     let o = run(&db, &["report", "K-7", "--out", nowhere.to_str().expect("utf8")]);
     assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stderr).contains("does not exist"), "{}", String::from_utf8_lossy(&o.stderr));
+    // Nor over the case store itself (named by RECONTOUR_DB here), which the file would replace.
+    let o = run(&db, &["report", "K-7", "--out", db.to_str().expect("utf8")]);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("would overwrite"), "{}", String::from_utf8_lossy(&o.stderr));
+    // An archived case refuses the record: no file is left behind either.
+    ok(&db, &["case", "edit", "K-7", "--status", "archived"]);
+    let late = dir.path().join("late.pdf");
+    let o = run(&db, &["report", "K-7", "--out", late.to_str().expect("utf8")]);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        !late.exists()
+            && std::fs::read_dir(dir.path()).expect("dir").all(|e| !e
+                .expect("entry")
+                .file_name()
+                .to_string_lossy()
+                .contains(".tmp-")),
+        "no file and no temporary file"
+    );
+    ok(&db, &["case", "edit", "K-7", "--status", "open"]);
     let after = show(&db);
-    assert_eq!((&after["reports"], &after["audit"]), (&before["reports"], &before["audit"]), "nothing recorded");
+    assert_eq!(after["reports"], before["reports"], "nothing recorded");
 
     // Not a report: exit 2 naming the file.
     let junk = dir.path().join("junk.pdf");

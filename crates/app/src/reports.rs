@@ -98,12 +98,9 @@ pub async fn build_report(
     let t = now_unix();
     // To the second, and numbered on when the case holds a report of that second already: the
     // minute alone gave two reports made in one minute the same identifier.
-    let stamp = format!("{case}-R{}", recontour_report::utc_stamp(t));
-    let taken = |id: &str| detail.reports.iter().any(|r| r.title.starts_with(&format!("Report {id} ")));
-    let report_id = std::iter::once(stamp.clone())
-        .chain((2..).map(|k| format!("{stamp}-{k}")))
-        .find(|id| !taken(id))
-        .unwrap_or(stamp);
+    let report_id = unique_id(&format!("{case}-R{}", recontour_report::utc_stamp(t)), |id| {
+        detail.reports.iter().any(|r| r.title.starts_with(&format!("Report {id} ")))
+    });
     let input = ReportInput {
         detail: &detail,
         run: &run,
@@ -126,6 +123,14 @@ pub async fn build_report(
         record_built(store, case, &mut built).await?;
     }
     Ok(built)
+}
+
+/// `stamp`, or `stamp-2`, `stamp-3` … : the first that is not `taken`.
+fn unique_id(stamp: &str, taken: impl Fn(&str) -> bool) -> String {
+    std::iter::once(stamp.to_string())
+        .chain((2..).map(|k| format!("{stamp}-{k}")))
+        .find(|id| !taken(id))
+        .unwrap_or_else(|| stamp.to_string())
 }
 
 /// Records a report built with `record` false in its case (the command line writes the file
@@ -227,4 +232,14 @@ fn report_image(p: &CasePhoto, is_overlay: bool, bytes: &[u8]) -> Result<ReportI
         crush,
     };
     Ok(img)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_report_id_taken_in_the_case_is_numbered_on() {
+        let taken = ["C-R20261224160500", "C-R20261224160500-2"];
+        assert_eq!(super::unique_id("C-R20261224160500", |id| taken.contains(&id)), "C-R20261224160500-3");
+        assert_eq!(super::unique_id("C-R20261224160501", |id| taken.contains(&id)), "C-R20261224160501");
+    }
 }

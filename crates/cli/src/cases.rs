@@ -541,7 +541,8 @@ pub fn report(
         .ok_or_else(|| Failure::input(format!("error: unknown paper '{paper}'")))?;
     runtime()?.block_on(async {
         let store = open(a).await?;
-        // Built, written and only then recorded: a case lists no report whose file is missing.
+        // Built, staged beside its place, recorded, and only then moved there: a refused record
+        // leaves no file, and a file that cannot be written is found before anything is recorded.
         let built = async {
             if record {
                 store.case(case).await.map_err(store_failure)?.writable().map_err(store_failure)?;
@@ -549,10 +550,11 @@ pub fn report(
             let mut r = recontour_app::reports::build_report(&store, case, run, paper, qualification, false)
                 .await
                 .map_err(app_failure)?;
-            crate::write_atomic(out, &r.pdf)?;
+            let file = crate::stage(out, &r.pdf)?;
             if record {
                 recontour_app::reports::record_built(&store, case, &mut r).await.map_err(app_failure)?;
             }
+            file.publish()?;
             Ok::<_, Failure>(r)
         }
         .await;

@@ -426,13 +426,15 @@ pub(crate) fn read(path: &Path) -> Result<String, Failure> {
 fn files(c: &Command) -> (Vec<&Path>, Vec<&Path>) {
     match c {
         Command::Simulate { scenario, out, .. } => (out.iter().map(|p| p.as_path()).collect(), vec![scenario]),
-        Command::Montecarlo { scenario, spec, out, .. } => {
-            (out.iter().map(|p| p.as_path()).collect(), vec![Path::new(scenario), spec])
-        }
-        Command::Fit { scenario, unknowns, out, scenario_out, .. } => {
-            (out.iter().chain(scenario_out).map(|p| p.as_path()).collect(), vec![Path::new(scenario), unknowns])
-        }
-        Command::Report { out, .. } => (vec![out], vec![]),
+        Command::Montecarlo { scenario, spec, out, study, .. } => (
+            out.iter().map(|p| p.as_path()).collect(),
+            [Path::new(scenario), spec].into_iter().chain(study.store_file()).collect(),
+        ),
+        Command::Fit { scenario, unknowns, out, scenario_out, study, .. } => (
+            out.iter().chain(scenario_out).map(|p| p.as_path()).collect(),
+            [Path::new(scenario), unknowns].into_iter().chain(study.store_file()).collect(),
+        ),
+        Command::Report { out, store, .. } => (vec![out], store_file(store).into_iter().collect()),
         Command::ExportDxf { vehicle, out, .. } => (vec![out], vec![Path::new(vehicle)]),
         Command::ImportDxf(a) => (vec![&a.out], vec![&a.dxf]),
         Command::Impulse { input, out, .. } | Command::Crush { input, out, .. } => {
@@ -444,6 +446,12 @@ fn files(c: &Command) -> (Vec<&Path>, Vec<&Path>) {
         ),
         _ => (vec![], vec![]),
     }
+}
+
+/// The case store file a command opens, when it names one (`--db` or `RECONTOUR_DB`); the
+/// platform's default file lies in the app's data folder, where no `--out` goes by accident.
+pub(crate) fn store_file(a: &cases::StoreArgs) -> Option<&Path> {
+    a.db.as_deref()
 }
 
 /// Each output must go into a folder that exists, not onto a folder, and not over one of the
@@ -475,15 +483,39 @@ fn check_outputs(c: &Command) -> Result<(), Failure> {
 
 /// Writes through a temporary file in the same folder, so a reader never sees half a file.
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+    stage(path, bytes)?.publish()
+}
+
+/// A file written beside its place and not yet moved there: what is staged is published, or
+/// removed when dropped. A report is staged, recorded in its case, then published, so that a
+/// refused record leaves no file and a failed write no record.
+pub(crate) struct Staged {
+    tmp: PathBuf,
+    path: PathBuf,
+}
+
+pub(crate) fn stage(path: &Path, bytes: &[u8]) -> Result<Staged, Failure> {
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let fail = |e: std::io::Error| Failure::other(format!("error: {}: cannot write: {e}", path.display()));
-    std::fs::write(&tmp, bytes).map_err(fail)?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        fail(e)
-    })
+    let staged = Staged { tmp: dir.join(format!(".{name}.tmp-{}", std::process::id())), path: path.to_path_buf() };
+    std::fs::write(&staged.tmp, bytes).map_err(|e| staged.failure(e))?;
+    Ok(staged)
+}
+
+impl Staged {
+    pub(crate) fn publish(self) -> Result<(), Failure> {
+        std::fs::rename(&self.tmp, &self.path).map_err(|e| self.failure(e))
+    }
+    fn failure(&self, e: std::io::Error) -> Failure {
+        Failure::other(format!("error: {}: cannot write: {e}", self.path.display()))
+    }
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        // Gone already once published.
+        let _ = std::fs::remove_file(&self.tmp);
+    }
 }
 
 pub(crate) fn input_errors(path: &Path, errors: &[recontour_engine::InputError]) -> Failure {

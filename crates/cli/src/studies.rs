@@ -24,6 +24,13 @@ pub struct StudyArgs {
     store: StoreArgs,
 }
 
+impl StudyArgs {
+    /// The case store a study with `--case` records in (see [`crate::store_file`]).
+    pub(crate) fn store_file(&self) -> Option<&Path> {
+        self.case.as_ref().and(crate::store_file(&self.store))
+    }
+}
+
 /// Progress on standard error when it is a terminal (a log file gets only the summary).
 fn progress(done: usize, total: usize) {
     if std::io::stderr().is_terminal() && (done.is_multiple_of(50) || done == total) {
