@@ -6,8 +6,9 @@
 export type Skipped = { entity: string, reason: string, count: number, 
 /**
  * The drawing's handles (hexadecimal, as in the file's group 5 and in a CAD program's
- * properties) of the first [`SKIPPED_HANDLES`] such entities, so that they can be found; an
- * entity of a block counts once however often it is inserted. Drawings without handles
- * (some R12 writers) leave it empty.
+ * properties) of the first [`SKIPPED_HANDLES`] such entities, so that they can be found. An
+ * entity of a block is named by the handle of the INSERT (in model space) that places it,
+ * which is what a CAD program selects. Only handles written in the file are listed (the DXF
+ * reader makes up handles where a file has none, as some R12 writers and binary DXF do).
  */
 handles: Array<string>, };
