@@ -148,6 +148,39 @@ fn the_mirror_image_gives_the_mirrored_result() {
     same(r.balances.energy_residual_rel, m.balances.energy_residual_rel, 1.0, "energy residual");
 }
 
+/// The same crash placed in UTM coordinates (500 km east, 5,400 km north) is the same crash to
+/// within the engine's discretisation: translating the scene changes the round-off, and through
+/// the discrete contact events (which node intrudes in which step) that moves delta-V by a few
+/// hundredths of a km/h there and by 0.37 km/h at (70 km, -70 km) (README, known limitations),
+/// below the step check's 1 km/h.
+#[test]
+fn a_scene_in_survey_coordinates_is_the_same_crash_within_the_discretisation() {
+    let s = oblique_example();
+    let moved = |dx: f64, dy: f64| {
+        let mut t = s.clone();
+        for v in &mut t.vehicles {
+            v.position.x_m += dx;
+            v.position.y_m += dy;
+        }
+        t
+    };
+    let r = run(&s);
+    for (dx, dy) in [(500_000.0, 5_400_000.0), (70_000.0, -70_000.0)] {
+        let f = run(&moved(dx, dy));
+        for (a, b) in r.vehicles.iter().zip(&f.vehicles) {
+            let what = format!("moved by ({dx}, {dy}) m, vehicle {}", a.id);
+            assert!(
+                (a.delta_v_kmh - b.delta_v_kmh).abs() < 0.5,
+                "{what}: delta-V {} vs {}",
+                a.delta_v_kmh,
+                b.delta_v_kmh
+            );
+            assert!((a.pdof_deg.expect("hit") - b.pdof_deg.expect("hit")).abs() < 1.0, "{what}: PDOF");
+            assert!((a.max_crush_m - b.max_crush_m).abs() < 0.1, "{what}: max crush");
+        }
+    }
+}
+
 #[test]
 fn two_runs_are_bitwise_identical() {
     let s = oblique_example();

@@ -388,8 +388,9 @@ pub(crate) mod limits {
     pub const YAW_INERTIA_KGM2: (f64, f64) = (0.1, 1e9);
     /// Any dimension of a vehicle, and a contour point's distance from its CG.
     pub const SIZE_M: f64 = 100.0;
-    /// Where anything in a scene can be: 1000 km from its origin.
-    pub const SCENE_M: f64 = 1e6;
+    /// Where anything in a scene can be: 100,000 km from its origin, so that scenes surveyed in
+    /// national-grid or UTM coordinates (northings of some 5,000 km) are read as they are.
+    pub const SCENE_M: f64 = 1e8;
     pub const A_N_PER_M: f64 = 1e9;
     /// B, a load curve's slope, and (steeper by `e²` and more) an unloading slope.
     pub const B_N_PER_M2: f64 = 1e11;
@@ -426,7 +427,10 @@ impl Check {
     /// A coordinate within `limit` of the origin.
     pub(crate) fn coordinate(&mut self, path: &str, v: f64, limit: f64) {
         if !(v.abs() <= limit) {
-            self.errors.push(InputError::new(path, format!("expected a coordinate within ±{limit} m, got {v}")));
+            self.errors.push(InputError::new(
+                path,
+                format!("expected a coordinate within ±{limit} m of the scene's origin, got {v}"),
+            ));
         }
     }
     pub(crate) fn fail(&mut self, path: &str, msg: impl Into<String>) {
