@@ -204,30 +204,29 @@ fn check(input: &ImpulseInput) -> Result<(), Vec<InputError>> {
     }
     let mut c = Check::new();
     for (i, v) in input.vehicles.iter().enumerate() {
-        let p = format!("vehicles[{i}]");
-        c.range(&format!("{p}.mass_kg"), v.mass_kg, limits::MASS_KG.0, limits::MASS_KG.1);
+        c.range(format_args!("vehicles[{i}].mass_kg"), v.mass_kg, limits::MASS_KG.0, limits::MASS_KG.1);
         let (lo, hi) = limits::YAW_INERTIA_KGM2;
-        c.range(&format!("{p}.yaw_inertia_kgm2"), v.yaw_inertia_kgm2, lo, hi);
-        c.coordinate(&format!("{p}.position.x_m"), v.position.x_m, limits::SCENE_M);
-        c.coordinate(&format!("{p}.position.y_m"), v.position.y_m, limits::SCENE_M);
-        c.finite(&format!("{p}.position.heading_deg"), v.position.heading_deg);
+        c.range(format_args!("vehicles[{i}].yaw_inertia_kgm2"), v.yaw_inertia_kgm2, lo, hi);
+        c.coordinate(format_args!("vehicles[{i}].position.x_m"), v.position.x_m, limits::SCENE_M);
+        c.coordinate(format_args!("vehicles[{i}].position.y_m"), v.position.y_m, limits::SCENE_M);
+        c.finite(format_args!("vehicles[{i}].position.heading_deg"), v.position.heading_deg);
         if !(v.velocity.speed_kmh >= 0.0 && v.velocity.speed_kmh < 500.0) {
-            c.fail(&format!("{p}.velocity.speed_kmh"), "expected a speed in [0, 500)");
+            c.fail(format_args!("vehicles[{i}].velocity.speed_kmh"), "expected a speed in [0, 500)");
         }
     }
     if let Some(b) = &input.backward {
         for (i, v) in b.post_impact.iter().enumerate() {
-            c.range(&format!("backward.post_impact[{i}].speed_kmh"), v.speed_kmh, 0.0, 500.0);
+            c.range(format_args!("backward.post_impact[{i}].speed_kmh"), v.speed_kmh, 0.0, 500.0);
             if let Some(d) = v.direction_deg {
-                c.finite(&format!("backward.post_impact[{i}].direction_deg"), d);
+                c.finite(format_args!("backward.post_impact[{i}].direction_deg"), d);
             }
             if let Some(w) = v.yaw_rate_degs {
-                c.range(&format!("backward.post_impact[{i}].yaw_rate_degs"), w, -2000.0, 2000.0);
+                c.range(format_args!("backward.post_impact[{i}].yaw_rate_degs"), w, -2000.0, 2000.0);
             }
         }
     }
     for k in 0..2 {
-        c.coordinate(&format!("impact.point_m[{k}]"), input.impact.point_m[k], limits::SCENE_M);
+        c.coordinate(format_args!("impact.point_m[{k}]"), input.impact.point_m[k], limits::SCENE_M);
     }
     errors.append(&mut c.errors);
     let c = &input.impact;

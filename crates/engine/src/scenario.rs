@@ -370,7 +370,9 @@ pub fn check_format(found: &str, expected: &str, path: &str) -> Result<(), Input
 }
 
 /// The checks of an input document, collecting every problem with its path; the scenario's, the
-/// impulse model's and CRASH3's inputs share them.
+/// impulse model's and CRASH3's inputs share them. A path is anything displayable, so that a
+/// caller on a hot path (the impulse model's solve checks its input every call) can pass
+/// `format_args!`, formatted only when the check fails.
 pub(crate) struct Check {
     pub(crate) errors: Vec<InputError>,
 }
@@ -404,37 +406,38 @@ impl Check {
     pub(crate) fn new() -> Self {
         Check { errors: Vec::new() }
     }
-    pub(crate) fn finite(&mut self, path: &str, v: f64) {
+    pub(crate) fn finite(&mut self, path: impl std::fmt::Display, v: f64) {
         if !v.is_finite() {
-            self.errors.push(InputError::new(path, format!("expected a finite number, got {v}")));
+            self.errors.push(InputError::new(path.to_string(), format!("expected a finite number, got {v}")));
         }
     }
-    pub(crate) fn positive(&mut self, path: &str, v: f64) {
+    pub(crate) fn positive(&mut self, path: impl std::fmt::Display, v: f64) {
         if !(v > 0.0 && v.is_finite()) {
-            self.errors.push(InputError::new(path, format!("expected a number > 0, got {v}")));
+            self.errors.push(InputError::new(path.to_string(), format!("expected a number > 0, got {v}")));
         }
     }
-    pub(crate) fn range(&mut self, path: &str, v: f64, lo: f64, hi: f64) {
+    pub(crate) fn range(&mut self, path: impl std::fmt::Display, v: f64, lo: f64, hi: f64) {
         if !(v >= lo && v <= hi) {
-            self.errors.push(InputError::new(path, format!("expected a number in [{lo}, {hi}], got {v}")));
+            self.errors.push(InputError::new(path.to_string(), format!("expected a number in [{lo}, {hi}], got {v}")));
         }
     }
-    pub(crate) fn positive_up_to(&mut self, path: &str, v: f64, hi: f64) {
+    pub(crate) fn positive_up_to(&mut self, path: impl std::fmt::Display, v: f64, hi: f64) {
         if !(v > 0.0 && v <= hi) {
-            self.errors.push(InputError::new(path, format!("expected a number > 0 and at most {hi}, got {v}")));
+            self.errors
+                .push(InputError::new(path.to_string(), format!("expected a number > 0 and at most {hi}, got {v}")));
         }
     }
     /// A coordinate within `limit` of the origin.
-    pub(crate) fn coordinate(&mut self, path: &str, v: f64, limit: f64) {
+    pub(crate) fn coordinate(&mut self, path: impl std::fmt::Display, v: f64, limit: f64) {
         if !(v.abs() <= limit) {
             self.errors.push(InputError::new(
-                path,
+                path.to_string(),
                 format!("expected a coordinate within ±{limit} m of the scene's origin, got {v}"),
             ));
         }
     }
-    pub(crate) fn fail(&mut self, path: &str, msg: impl Into<String>) {
-        self.errors.push(InputError::new(path, msg));
+    pub(crate) fn fail(&mut self, path: impl std::fmt::Display, msg: impl Into<String>) {
+        self.errors.push(InputError::new(path.to_string(), msg));
     }
 }
 
