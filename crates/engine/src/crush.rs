@@ -104,11 +104,11 @@ pub fn solve(input: &CrushInput) -> Result<CrushResult, Vec<InputError>> {
     for (i, v) in input.vehicles.iter().enumerate() {
         let p = format!("vehicles[{i}]");
         let mut c = Check::new();
-        c.range(&format!("{p}.mass_kg"), v.mass_kg, limits::MASS_KG.0, limits::MASS_KG.1);
+        c.range(format!("{p}.mass_kg"), v.mass_kg, limits::MASS_KG.0, limits::MASS_KG.1);
         // B is divided by in the crush energy's A²/2B: a B of 1e-300 gave infinities.
-        c.range(&format!("{p}.b_n_per_m2"), v.b_n_per_m2, 1.0, limits::B_N_PER_M2);
-        c.positive_up_to(&format!("{p}.width_m"), v.width_m, limits::SIZE_M);
-        c.range(&format!("{p}.a_n_per_m"), v.a_n_per_m, 0.0, limits::A_N_PER_M);
+        c.range(format!("{p}.b_n_per_m2"), v.b_n_per_m2, 1.0, limits::B_N_PER_M2);
+        c.positive_up_to(format!("{p}.width_m"), v.width_m, limits::SIZE_M);
+        c.range(format!("{p}.a_n_per_m"), v.a_n_per_m, 0.0, limits::A_N_PER_M);
         errors.append(&mut c.errors);
         if ![2, 4, 6].contains(&v.crush_m.len()) {
             errors.push(InputError::new(

@@ -450,11 +450,11 @@ pub fn validate_vehicle(v: &VehicleDef, path: &str) -> Vec<InputError> {
         c.errors.push(e);
     }
     if v.id.trim().is_empty() {
-        c.fail(&format!("{path}.id"), "expected a non-empty vehicle id");
+        c.fail(format!("{path}.id"), "expected a non-empty vehicle id");
     }
-    c.range(&format!("{path}.mass_kg"), v.mass_kg, limits::MASS_KG.0, limits::MASS_KG.1);
+    c.range(format!("{path}.mass_kg"), v.mass_kg, limits::MASS_KG.0, limits::MASS_KG.1);
     if let Some(j) = v.yaw_inertia_kgm2 {
-        c.range(&format!("{path}.yaw_inertia_kgm2"), j, limits::YAW_INERTIA_KGM2.0, limits::YAW_INERTIA_KGM2.1);
+        c.range(format!("{path}.yaw_inertia_kgm2"), j, limits::YAW_INERTIA_KGM2.0, limits::YAW_INERTIA_KGM2.1);
     }
     for (k, x) in [
         ("length_m", v.length_m),
@@ -463,19 +463,19 @@ pub fn validate_vehicle(v: &VehicleDef, path: &str) -> Vec<InputError> {
         ("track_front_m", v.track_front_m),
         ("track_rear_m", v.track_rear_m),
     ] {
-        c.positive_up_to(&format!("{path}.{k}"), x, limits::SIZE_M);
+        c.positive_up_to(format!("{path}.{k}"), x, limits::SIZE_M);
     }
-    c.finite(&format!("{path}.front_overhang_m"), v.front_overhang_m);
-    c.finite(&format!("{path}.cg_to_front_axle_m"), v.cg_to_front_axle_m);
+    c.finite(format!("{path}.front_overhang_m"), v.front_overhang_m);
+    c.finite(format!("{path}.cg_to_front_axle_m"), v.cg_to_front_axle_m);
     if v.wheelbase_m.is_finite() && v.length_m.is_finite() && v.wheelbase_m >= v.length_m {
         c.fail(
-            &format!("{path}.wheelbase_m"),
+            format!("{path}.wheelbase_m"),
             format!("wheelbase {} m must be shorter than the length {} m", v.wheelbase_m, v.length_m),
         );
     }
     if v.front_overhang_m < 0.0 || v.front_overhang_m + v.wheelbase_m > v.length_m {
         c.fail(
-            &format!("{path}.front_overhang_m"),
+            format!("{path}.front_overhang_m"),
             format!(
                 "front overhang {} m does not fit: overhang + wheelbase must not exceed the length",
                 v.front_overhang_m
@@ -484,18 +484,18 @@ pub fn validate_vehicle(v: &VehicleDef, path: &str) -> Vec<InputError> {
     }
     if !(v.cg_to_front_axle_m >= 0.0 && v.cg_to_front_axle_m <= v.wheelbase_m) {
         c.fail(
-            &format!("{path}.cg_to_front_axle_m"),
+            format!("{path}.cg_to_front_axle_m"),
             format!("expected a value between 0 and the wheelbase, got {}", v.cg_to_front_axle_m),
         );
     }
     if let Some(pts) = &v.contour_m {
         if pts.len() < 3 {
-            c.fail(&format!("{path}.contour_m"), format!("expected at least 3 points, got {}", pts.len()));
+            c.fail(format!("{path}.contour_m"), format!("expected at least 3 points, got {}", pts.len()));
         }
         for (i, p) in pts.iter().enumerate() {
             if !(p[0].abs() <= limits::SIZE_M && p[1].abs() <= limits::SIZE_M) {
                 c.fail(
-                    &format!("{path}.contour_m[{i}]"),
+                    format!("{path}.contour_m[{i}]"),
                     format!("expected coordinates within ±{} m of the CG", limits::SIZE_M),
                 );
             }
@@ -506,7 +506,7 @@ pub fn validate_vehicle(v: &VehicleDef, path: &str) -> Vec<InputError> {
             && !crate::geometry::point_in_polygon(crate::geometry::V2::zeros(), &ring)
         {
             c.fail(
-                &format!("{path}.contour_m"),
+                format!("{path}.contour_m"),
                 "the contour must enclose the centre of gravity, the origin of the vehicle frame",
             );
         }
@@ -530,18 +530,18 @@ fn validate_zone(c: &mut Check, z: &ZoneStiffness, path: &str) {
     match &z.load_curve {
         Some(pts) => {
             if pts.len() < 2 {
-                c.fail(&format!("{path}.load_curve"), "expected at least two points");
+                c.fail(format!("{path}.load_curve"), "expected at least two points");
             }
             if pts.first().is_some_and(|p| p.crush_m != 0.0) {
-                c.fail(&format!("{path}.load_curve[0].crush_m"), "the first point must be at zero crush");
+                c.fail(format!("{path}.load_curve[0].crush_m"), "the first point must be at zero crush");
             }
             for (i, w) in pts.windows(2).enumerate() {
                 if !(w[1].crush_m > w[0].crush_m) {
-                    c.fail(&format!("{path}.load_curve[{}].crush_m", i + 1), "crush must increase from point to point");
+                    c.fail(format!("{path}.load_curve[{}].crush_m", i + 1), "crush must increase from point to point");
                 }
                 if !(w[1].force_n_per_m >= w[0].force_n_per_m) {
                     c.fail(
-                        &format!("{path}.load_curve[{}].force_n_per_m", i + 1),
+                        format!("{path}.load_curve[{}].force_n_per_m", i + 1),
                         "force must not decrease with crush (a softening curve has no unique equilibrium)",
                     );
                 }
@@ -549,13 +549,13 @@ fn validate_zone(c: &mut Check, z: &ZoneStiffness, path: &str) {
             for (i, p) in pts.iter().enumerate() {
                 if !(p.force_n_per_m >= 0.0 && p.force_n_per_m <= limits::CURVE_FORCE_N_PER_M) {
                     c.fail(
-                        &format!("{path}.load_curve[{i}].force_n_per_m"),
+                        format!("{path}.load_curve[{i}].force_n_per_m"),
                         format!("expected a force >= 0 and at most {} N/m", limits::CURVE_FORCE_N_PER_M),
                     );
                 }
                 if !(p.crush_m <= limits::CRUSH_M) {
                     c.fail(
-                        &format!("{path}.load_curve[{i}].crush_m"),
+                        format!("{path}.load_curve[{i}].crush_m"),
                         format!("expected a crush of at most {} m", limits::CRUSH_M),
                     );
                 }
@@ -564,7 +564,7 @@ fn validate_zone(c: &mut Check, z: &ZoneStiffness, path: &str) {
                 let slope = (w[1].force_n_per_m - w[0].force_n_per_m) / (w[1].crush_m - w[0].crush_m);
                 if slope > limits::B_N_PER_M2 {
                     c.fail(
-                        &format!("{path}.load_curve[{}]", i + 1),
+                        format!("{path}.load_curve[{}]", i + 1),
                         format!("the curve rises by {slope:e} N/m² here; at most {} N/m² expected", limits::B_N_PER_M2),
                     );
                 }
@@ -573,29 +573,29 @@ fn validate_zone(c: &mut Check, z: &ZoneStiffness, path: &str) {
         None => {
             match z.b_n_per_m2 {
                 Some(b) => {
-                    c.range(&format!("{path}.b_n_per_m2"), b, 0.0, limits::B_N_PER_M2);
+                    c.range(format!("{path}.b_n_per_m2"), b, 0.0, limits::B_N_PER_M2);
                 }
-                None => c.fail(&format!("{path}.b_n_per_m2"), "missing: give b_n_per_m2 (or a load_curve)"),
+                None => c.fail(format!("{path}.b_n_per_m2"), "missing: give b_n_per_m2 (or a load_curve)"),
             }
             match z.a_n_per_m {
                 Some(a) => {
-                    c.range(&format!("{path}.a_n_per_m"), a, 0.0, limits::A_N_PER_M);
+                    c.range(format!("{path}.a_n_per_m"), a, 0.0, limits::A_N_PER_M);
                 }
-                None => c.fail(&format!("{path}.a_n_per_m"), "missing: give a_n_per_m (or a load_curve)"),
+                None => c.fail(format!("{path}.a_n_per_m"), "missing: give a_n_per_m (or a load_curve)"),
             }
             if z.a_n_per_m == Some(0.0) && z.b_n_per_m2 == Some(0.0) {
-                c.fail(&format!("{path}.b_n_per_m2"), "a zone with A = 0 and B = 0 has no stiffness");
+                c.fail(format!("{path}.b_n_per_m2"), "a zone with A = 0 and B = 0 has no stiffness");
             }
         }
     }
     if let Some(e) = z.restitution {
-        c.range(&format!("{path}.restitution"), e, 0.0, 1.0);
+        c.range(format!("{path}.restitution"), e, 0.0, 1.0);
     }
     if let Some(r) = z.tangential_ratio {
-        c.range(&format!("{path}.tangential_ratio"), r, 0.0, 10.0);
+        c.range(format!("{path}.tangential_ratio"), r, 0.0, 10.0);
     }
     if let Some(k) = z.unloading_n_per_m2 {
-        c.positive_up_to(&format!("{path}.unloading_n_per_m2"), k, limits::UNLOADING_N_PER_M2);
+        c.positive_up_to(format!("{path}.unloading_n_per_m2"), k, limits::UNLOADING_N_PER_M2);
     }
 }
 
@@ -667,9 +667,9 @@ pub fn validate(s: &Scenario) -> Result<(), Vec<InputError>> {
     for (i, v) in s.vehicles.iter().enumerate() {
         let p = format!("vehicles[{i}]");
         if v.id.trim().is_empty() {
-            c.fail(&format!("{p}.id"), "expected a non-empty id");
+            c.fail(format!("{p}.id"), "expected a non-empty id");
         } else if !seen.insert(v.id.clone()) {
-            c.fail(&format!("{p}.id"), format!("duplicate vehicle id \"{}\"", v.id));
+            c.fail(format!("{p}.id"), format!("duplicate vehicle id \"{}\"", v.id));
         }
         match (&v.library, &v.vehicle) {
             (Some(_), Some(_)) => c.fail(&p, "give exactly one of \"library\" and \"vehicle\", not both"),
@@ -679,57 +679,57 @@ pub fn validate(s: &Scenario) -> Result<(), Vec<InputError>> {
         }
         if let Some(o) = &v.overrides {
             if let Some(m) = o.mass_kg {
-                c.range(&format!("{p}.overrides.mass_kg"), m, limits::MASS_KG.0, limits::MASS_KG.1);
+                c.range(format!("{p}.overrides.mass_kg"), m, limits::MASS_KG.0, limits::MASS_KG.1);
             }
             if let Some(j) = o.yaw_inertia_kgm2 {
                 let (lo, hi) = limits::YAW_INERTIA_KGM2;
-                c.range(&format!("{p}.overrides.yaw_inertia_kgm2"), j, lo, hi);
+                c.range(format!("{p}.overrides.yaw_inertia_kgm2"), j, lo, hi);
             }
         }
-        c.coordinate(&format!("{p}.position.x_m"), v.position.x_m, limits::SCENE_M);
-        c.coordinate(&format!("{p}.position.y_m"), v.position.y_m, limits::SCENE_M);
-        c.finite(&format!("{p}.position.heading_deg"), v.position.heading_deg);
-        c.range(&format!("{p}.velocity.speed_kmh"), v.velocity.speed_kmh, 0.0, 500.0);
+        c.coordinate(format!("{p}.position.x_m"), v.position.x_m, limits::SCENE_M);
+        c.coordinate(format!("{p}.position.y_m"), v.position.y_m, limits::SCENE_M);
+        c.finite(format!("{p}.position.heading_deg"), v.position.heading_deg);
+        c.range(format!("{p}.velocity.speed_kmh"), v.velocity.speed_kmh, 0.0, 500.0);
         if let Some(d) = v.velocity.direction_deg {
-            c.finite(&format!("{p}.velocity.direction_deg"), d);
+            c.finite(format!("{p}.velocity.direction_deg"), d);
         }
         if let Some(w) = v.velocity.yaw_rate_degs {
-            c.range(&format!("{p}.velocity.yaw_rate_degs"), w, -2000.0, 2000.0);
+            c.range(format!("{p}.velocity.yaw_rate_degs"), w, -2000.0, 2000.0);
         }
         let mut wheels = std::collections::BTreeSet::new();
         for (k, w) in v.wheels.iter().enumerate() {
             let wp = format!("{p}.wheels[{k}]");
             if !wheels.insert(w.wheel) {
-                c.fail(&format!("{wp}.wheel"), "this wheel is listed twice");
+                c.fail(format!("{wp}.wheel"), "this wheel is listed twice");
             }
             if let Some(st) = w.steer_deg {
-                c.range(&format!("{wp}.steer_deg"), st, -60.0, 60.0);
+                c.range(format!("{wp}.steer_deg"), st, -60.0, 60.0);
             }
             if let Some(b) = w.brake {
-                c.range(&format!("{wp}.brake"), b, 0.0, 1.0);
+                c.range(format!("{wp}.brake"), b, 0.0, 1.0);
             }
         }
         for (k, cp) in v.control_points.iter().enumerate() {
-            c.coordinate(&format!("{p}.control_points[{k}].x_m"), cp.x_m, limits::SCENE_M);
-            c.coordinate(&format!("{p}.control_points[{k}].y_m"), cp.y_m, limits::SCENE_M);
+            c.coordinate(format!("{p}.control_points[{k}].x_m"), cp.x_m, limits::SCENE_M);
+            c.coordinate(format!("{p}.control_points[{k}].y_m"), cp.y_m, limits::SCENE_M);
         }
         if let Some(cr) = &v.coca {
             if let Some(t) = cr.t_s {
-                c.range(&format!("{p}.coca.t_s"), t, 0.0, 600.0);
+                c.range(format!("{p}.coca.t_s"), t, 0.0, 600.0);
             }
             for (k, l) in cr.levels_g.iter().flatten().enumerate() {
-                c.positive(&format!("{p}.coca.levels_g[{k}]"), *l);
+                c.positive(format!("{p}.coca.levels_g[{k}]"), *l);
             }
         }
         if let Some(m) = &v.measured
             && let Some(cr) = &m.crush_m
             && ![2usize, 4, 6].contains(&cr.len())
         {
-            c.fail(&format!("{p}.measured.crush_m"), format!("expected 2, 4 or 6 stations, got {}", cr.len()));
+            c.fail(format!("{p}.measured.crush_m"), format!("expected 2, 4 or 6 stations, got {}", cr.len()));
         }
         if let Some(cr) = v.measured.as_ref().and_then(|m| m.crush_m.as_ref()) {
             for (k, x) in cr.iter().enumerate() {
-                c.range(&format!("{p}.measured.crush_m[{k}]"), *x, 0.0, limits::CRUSH_M);
+                c.range(format!("{p}.measured.crush_m[{k}]"), *x, 0.0, limits::CRUSH_M);
             }
         }
     }
@@ -739,26 +739,26 @@ pub fn validate(s: &Scenario) -> Result<(), Vec<InputError>> {
             Obstacle::Wall { from_m, to_m, thickness_m, friction } => {
                 for (name, end) in [("from_m", from_m), ("to_m", to_m)] {
                     for (k, x) in end.iter().enumerate() {
-                        c.coordinate(&format!("{p}.{name}[{k}]"), *x, limits::SCENE_M);
+                        c.coordinate(format!("{p}.{name}[{k}]"), *x, limits::SCENE_M);
                     }
                 }
                 let len = ((to_m[0] - from_m[0]).powi(2) + (to_m[1] - from_m[1]).powi(2)).sqrt();
                 if !(len > 1e-3) {
-                    c.fail(&format!("{p}.to_m"), "a wall needs two distinct end points");
+                    c.fail(format!("{p}.to_m"), "a wall needs two distinct end points");
                 }
                 if let Some(t) = thickness_m {
-                    c.positive_up_to(&format!("{p}.thickness_m"), *t, limits::SIZE_M);
+                    c.positive_up_to(format!("{p}.thickness_m"), *t, limits::SIZE_M);
                 }
                 if let Some(mu) = friction {
-                    c.range(&format!("{p}.friction"), *mu, 0.0, 3.0);
+                    c.range(format!("{p}.friction"), *mu, 0.0, 3.0);
                 }
             }
             Obstacle::Pole { x_m, y_m, diameter_m, friction } => {
-                c.coordinate(&format!("{p}.x_m"), *x_m, limits::SCENE_M);
-                c.coordinate(&format!("{p}.y_m"), *y_m, limits::SCENE_M);
-                c.range(&format!("{p}.diameter_m"), *diameter_m, 0.01, 20.0);
+                c.coordinate(format!("{p}.x_m"), *x_m, limits::SCENE_M);
+                c.coordinate(format!("{p}.y_m"), *y_m, limits::SCENE_M);
+                c.range(format!("{p}.diameter_m"), *diameter_m, 0.01, 20.0);
                 if let Some(mu) = friction {
-                    c.range(&format!("{p}.friction"), *mu, 0.0, 3.0);
+                    c.range(format!("{p}.friction"), *mu, 0.0, 3.0);
                 }
             }
         }
