@@ -122,6 +122,45 @@ export function CasePage({ number, onBack }: { number: string; onBack: () => voi
   );
 }
 
+/** A button whose action asks first: `id` is the button's, `${id}-confirm` the answer's. */
+function Confirmed(props: {
+  id: string;
+  label: string;
+  question: string;
+  yes: string;
+  danger?: boolean;
+  act: () => Promise<unknown>;
+  done: () => void;
+}) {
+  const [asking, setAsking] = useState(false);
+  if (!asking) {
+    return (
+      <button id={props.id} type="button" onClick={() => setAsking(true)}>
+        {props.label}
+      </button>
+    );
+  }
+  return (
+    <>
+      <span>{props.question}</span>
+      <button
+        id={`${props.id}-confirm`}
+        type="button"
+        class={props.danger ? 'danger' : undefined}
+        onClick={async () => {
+          setAsking(false);
+          if (await props.act()) props.done();
+        }}
+      >
+        {props.yes}
+      </button>
+      <button type="button" onClick={() => setAsking(false)}>
+        No
+      </button>
+    </>
+  );
+}
+
 function Overview({ detail, onSaved }: { detail: CaseDetail; onSaved: () => void }) {
   const c = detail.case;
   const pick = (): CaseFields => ({
@@ -138,8 +177,6 @@ function Overview({ detail, onSaved }: { detail: CaseDetail; onSaved: () => void
   const [f, setF] = useState<CaseFields>(pick);
   const [errors, setErrors] = useState<Record<string, string>>({});
   const [saved, setSaved] = useState('');
-  const [confirmArchive, setConfirmArchive] = useState(false);
-  const [confirmReopen, setConfirmReopen] = useState(false);
   // Reset when the stored facts change, not on every change of the case: a run or a photo
   // recorded meanwhile (a study finishing in another tab) must not wipe what is being typed here.
   useEffect(() => setF(pick()), [JSON.stringify(pick())]);
@@ -172,53 +209,26 @@ function Overview({ detail, onSaved }: { detail: CaseDetail; onSaved: () => void
           </button>
           {saved && <span class="ok">{saved}</span>}
           <span class="spacer" />
-          {archived &&
-            (confirmReopen ? (
-              <>
-                <span>Reopen this case? Its status becomes Open, and it can be changed again.</span>
-                <button
-                  id="case-reopen-confirm"
-                  type="button"
-                  onClick={async () => {
-                    setConfirmReopen(false);
-                    if (await attempt(() => updateCase(c.case_number, { ...pick(), status: 'open' }))) onSaved();
-                  }}
-                >
-                  Yes, reopen
-                </button>
-                <button type="button" onClick={() => setConfirmReopen(false)}>
-                  No
-                </button>
-              </>
-            ) : (
-              <button id="case-reopen" type="button" onClick={() => setConfirmReopen(true)}>
-                Reopen…
-              </button>
-            ))}
-          {!archived &&
-            (confirmArchive ? (
-              <>
-                <span>Archive this case? It becomes read-only.</span>
-                <button
-                  id="case-archive-confirm"
-                  type="button"
-                  class="danger"
-                  onClick={async () => {
-                    setConfirmArchive(false);
-                    if (await attempt(() => archiveCase(c.case_number))) onSaved();
-                  }}
-                >
-                  Yes, archive
-                </button>
-                <button type="button" onClick={() => setConfirmArchive(false)}>
-                  No
-                </button>
-              </>
-            ) : (
-              <button id="case-archive" type="button" onClick={() => setConfirmArchive(true)}>
-                Archive…
-              </button>
-            ))}
+          {archived ? (
+            <Confirmed
+              id="case-reopen"
+              label="Reopen…"
+              question="Reopen this case? Its status becomes Open, and it can be changed again."
+              yes="Yes, reopen"
+              act={() => attempt(() => updateCase(c.case_number, { ...pick(), status: 'open' }))}
+              done={onSaved}
+            />
+          ) : (
+            <Confirmed
+              id="case-archive"
+              label="Archive…"
+              question="Archive this case? It becomes read-only."
+              yes="Yes, archive"
+              danger
+              act={() => attempt(() => archiveCase(c.case_number))}
+              done={onSaved}
+            />
+          )}
         </div>
       </form>
       <div class="col-side panel">
