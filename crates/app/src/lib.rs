@@ -21,6 +21,11 @@ use recontour_store::{NewPhoto, NewRun, NewVehicle, PhotoImport, PhotoMeta, Run,
 pub enum AppError {
     #[error("{}", .0.join("\n"))]
     Input(Vec<String>),
+    /// A study's specification (its parameters or unknowns) does not fit the case's scenario. Kept
+    /// apart from `Input` because only the caller knows where the specification came from (the
+    /// command line names its file, the app shows the lines beside its form).
+    #[error("{}", .0.join("\n"))]
+    Spec(Vec<String>),
     #[error("the run was cancelled at t = {0:.3} s; nothing was recorded")]
     Cancelled(f64),
     #[error(transparent)]
@@ -45,7 +50,8 @@ impl From<StoreError> for AppError {
 
 pub type Result<T> = std::result::Result<T, AppError>;
 
-/// Which scenario to run: a new text (saved as a version of its `name` first) or a stored version.
+/// Which scenario to run: a new text (saved as a version of its `name` once the run or study on
+/// it succeeds) or a stored version.
 pub enum ScenarioSource<'a> {
     Text { text: &'a str, file: &'a str },
     Stored { name: &'a str, version: Option<i64> },
@@ -61,69 +67,91 @@ pub struct RunOutcome {
     pub resolved: recontour_engine::Scenario,
 }
 
-/// The scenario a run or study of a case uses: its version (saved now when `source` is a new
-/// text) and the exact scenario to simulate, library vehicles resolved from the store's library.
-pub async fn load_scenario(
-    store: &Store,
-    case: &str,
-    source: ScenarioSource<'_>,
-) -> Result<(ScenarioVersion, bool, recontour_engine::Scenario)> {
+/// The scenario a run or study of a case uses, read and resolved (library vehicles from the
+/// store's library) but not yet saved: a new text becomes a version only in [`Loaded::save`],
+/// just before the run or study is recorded, so that one that fails or is cancelled leaves the
+/// case as it was (the window keeps the edited scene; the command line, its file).
+pub struct Loaded<'a> {
+    /// The scenario's name, for messages.
+    pub name: String,
+    /// The exact scenario to simulate.
+    pub scenario: recontour_engine::Scenario,
+    source: Saved<'a>,
+}
+
+enum Saved<'a> {
+    New(&'a str),
+    Stored(ScenarioVersion),
+}
+
+impl Loaded<'_> {
+    /// The scenario's version, saved now if it is a new text; `true` when that made a new
+    /// version (the same text again is the same version).
+    pub async fn save(&self, store: &Store, case: &str) -> Result<(ScenarioVersion, bool)> {
+        match &self.source {
+            Saved::New(text) => Ok(store.save_scenario(case, &self.name, text).await?),
+            Saved::Stored(v) => Ok((v.clone(), false)),
+        }
+    }
+}
+
+/// Reads the scenario a run or study of a writable case uses (see [`Loaded`]).
+pub async fn load_scenario<'a>(store: &Store, case: &str, source: ScenarioSource<'a>) -> Result<Loaded<'a>> {
     store.case(case).await?.writable()?;
-    let (version, new_version, text) = match source {
+    let (scenario, name, saved) = match source {
         ScenarioSource::Text { text, file } => {
             let s = recontour_engine::json::parse_scenario(text)
                 .map_err(|e| AppError::Input(e.iter().map(|e| format!("{file}: {e}")).collect()))?;
-            let (v, new) = store.save_scenario(case, &s.name, text).await?;
-            (v, new, text.to_string())
+            let name = s.name.clone();
+            (s, name, Saved::New(text))
         }
         ScenarioSource::Stored { name, version } => {
             let (v, text) = store.scenario_json(case, name, version).await?;
-            (v, false, text)
+            let s = recontour_engine::json::parse_scenario(&text)
+                .map_err(|e| AppError::Input(e.iter().map(|e| format!("scenario '{}': {e}", v.name)).collect()))?;
+            (s, v.name.clone(), Saved::Stored(v))
         }
     };
-    let scenario = recontour_engine::json::parse_scenario(&text)
-        .map_err(|e| AppError::Input(e.iter().map(|e| format!("scenario '{}': {e}", version.name)).collect()))?;
+    if name.trim().is_empty() {
+        return Err(AppError::Input(vec![format!("case '{case}': a scenario needs a name")]));
+    }
     let library = store.library().await?;
     let resolved = library
         .resolve(&scenario)
-        .map_err(|e| AppError::Input(e.iter().map(|e| format!("scenario '{}': {e}", version.name)).collect()))?;
-    Ok((version, new_version, resolved))
+        .map_err(|e| AppError::Input(e.iter().map(|e| format!("scenario '{name}': {e}")).collect()))?;
+    Ok(Loaded { name, scenario: resolved, source: saved })
 }
 
 /// Runs a scenario of a case with the RODM and records the run: the scenario version, the exact
 /// scenario simulated (library vehicles resolved from the store's library), the engine version
-/// and the result. A cancelled run records nothing.
+/// and the result. A cancelled or refused run records nothing, not even a new scenario version.
 pub async fn run_scenario(
     store: &Store,
     case: &str,
     source: ScenarioSource<'_>,
     observer: &mut dyn Observer,
 ) -> Result<RunOutcome> {
-    let (version, new_version, resolved) = load_scenario(store, case, source).await?;
+    let loaded = load_scenario(store, case, source).await?;
     let started = Instant::now();
     let result =
-        recontour_engine::simulate(&resolved, &RunOptions { history: true }, observer).map_err(|e| match e {
+        recontour_engine::simulate(&loaded.scenario, &RunOptions { history: true }, observer).map_err(|e| match e {
             SimError::Input(errs) => {
-                AppError::Input(errs.iter().map(|e| format!("scenario '{}': {e}", version.name)).collect())
+                AppError::Input(errs.iter().map(|e| format!("scenario '{}': {e}", loaded.name)).collect())
             }
             SimError::Cancelled { t_s } => AppError::Cancelled(t_s),
         })?;
     let duration_ms = started.elapsed().as_secs_f64() * 1000.0;
     let encode = |e: serde_json::Error| AppError::Input(vec![format!("cannot encode: {e}")]);
-    let run = store
-        .record_run(
-            case,
-            &version.uuid,
-            &NewRun {
-                model: "rodm".into(),
-                scenario_json: serde_json::to_string(&resolved).map_err(encode)?,
-                engine_version: recontour_engine::VERSION.into(),
-                result_json: serde_json::to_string(&result).map_err(encode)?,
-                duration_ms,
-            },
-        )
-        .await?;
-    Ok(RunOutcome { run, scenario: version, new_version, result, resolved })
+    let new_run = NewRun {
+        model: "rodm".into(),
+        scenario_json: serde_json::to_string(&loaded.scenario).map_err(encode)?,
+        engine_version: recontour_engine::VERSION.into(),
+        result_json: serde_json::to_string(&result).map_err(encode)?,
+        duration_ms,
+    };
+    let (version, new_version) = loaded.save(store, case).await?;
+    let run = store.record_run(case, &version.uuid, &new_run).await?;
+    Ok(RunOutcome { run, scenario: version, new_version, result, resolved: loaded.scenario })
 }
 
 /// Checks a scenario as a run would — the format, every value, the library vehicles it names —

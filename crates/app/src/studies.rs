@@ -47,7 +47,7 @@ pub struct Study<T> {
 
 fn study_error(e: StudyError) -> AppError {
     match e {
-        StudyError::Input(m) => AppError::Input(m),
+        StudyError::Input(m) => AppError::Spec(m),
         StudyError::Cancelled { done, total } => {
             AppError::Input(vec![format!("the study was cancelled after {done} of {total} runs; nothing was recorded")])
         }
@@ -90,11 +90,12 @@ pub async fn montecarlo(
     seed: u64,
     monitor: &dyn Monitor,
 ) -> Result<Study<McResult>> {
-    let (version, _, scenario) = load_scenario(store, case, source).await?;
+    let loaded = load_scenario(store, case, source).await?;
     let started = Instant::now();
     let result =
-        recontour_uncertainty::montecarlo::run(&scenario, spec, samples, seed, monitor).map_err(study_error)?;
-    let input = McInput { scenario, spec: spec.clone(), samples, seed };
+        recontour_uncertainty::montecarlo::run(&loaded.scenario, spec, samples, seed, monitor).map_err(study_error)?;
+    let (version, _) = loaded.save(store, case).await?;
+    let input = McInput { scenario: loaded.scenario, spec: spec.clone(), samples, seed };
     let run = record(store, case, &version, MONTECARLO, &input, &result, started).await?;
     Ok(Study { run, scenario: version, result })
 }
@@ -107,10 +108,11 @@ pub async fn fit(
     spec: &FitSpec,
     monitor: &dyn Monitor,
 ) -> Result<Study<FitResult>> {
-    let (version, _, scenario) = load_scenario(store, case, source).await?;
+    let loaded = load_scenario(store, case, source).await?;
     let started = Instant::now();
-    let result = recontour_uncertainty::fit::fit(&scenario, spec, monitor).map_err(study_error)?;
-    let input = FitInput { scenario, spec: spec.clone() };
+    let result = recontour_uncertainty::fit::fit(&loaded.scenario, spec, monitor).map_err(study_error)?;
+    let (version, _) = loaded.save(store, case).await?;
+    let input = FitInput { scenario: loaded.scenario, spec: spec.clone() };
     let run = record(store, case, &version, FIT, &input, &result, started).await?;
     Ok(Study { run, scenario: version, result })
 }

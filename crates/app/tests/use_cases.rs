@@ -174,3 +174,48 @@ async fn an_archived_case_refuses_a_run_before_computing_it() {
     build_report(&store, demo::DEMO_CASE, None, Paper::A4, None, false).await.expect("a preview reads only");
     assert_eq!(store.verify_audit().await.expect("verify").entries, entries, "nothing written");
 }
+
+/// A new scenario text becomes a version only with the run on it: one that the engine refuses,
+/// that names a vehicle the library lacks, or that is cancelled, leaves the case as it was; one
+/// that runs saves the version and the run together.
+#[tokio::test]
+async fn a_failed_run_of_a_new_scenario_saves_no_version() {
+    struct Stop;
+    impl recontour_engine::Observer for Stop {
+        fn progress(&mut self, _: &recontour_engine::Progress) -> bool {
+            false
+        }
+    }
+    let (_dir, store) = fresh().await;
+    demo::seed_demo_case(&store).await.expect("seed");
+    let entries = store.verify_audit().await.expect("verify").entries;
+    let mut s: serde_json::Value = serde_json::from_str(demo::DEMO_SCENARIO).expect("json");
+    s["name"] = "edited scene".into();
+    let mut refused = s.clone();
+    refused["vehicles"][0]["velocity"]["speed_kmh"] = 1e9.into();
+    let mut unknown = s.clone();
+    unknown["vehicles"][0]["library"] = "no-such-vehicle".into();
+    let run = |text: String| {
+        let store = &store;
+        async move {
+            let source = recontour_app::ScenarioSource::Text { text: &text, file: "scene.json" };
+            recontour_app::run_scenario(store, demo::DEMO_CASE, source, &mut recontour_engine::NoObserver).await
+        }
+    };
+    for (what, text) in [("refused", refused), ("unknown vehicle", unknown)] {
+        let e = run(text.to_string()).await.err().unwrap_or_else(|| panic!("{what}: ran"));
+        assert!(matches!(e, recontour_app::AppError::Input(_)), "{what}: {e}");
+    }
+    let text = s.to_string();
+    let source = recontour_app::ScenarioSource::Text { text: &text, file: "scene.json" };
+    let e = recontour_app::run_scenario(&store, demo::DEMO_CASE, source, &mut Stop).await.err().expect("cancelled");
+    assert!(matches!(e, recontour_app::AppError::Cancelled(_)), "{e}");
+    let d = store.case_detail(demo::DEMO_CASE).await.expect("case");
+    assert_eq!((d.scenarios.len(), d.runs.len()), (1, 1), "nothing saved");
+    assert_eq!(store.verify_audit().await.expect("verify").entries, entries, "nothing written");
+    let ok = run(text).await.expect("runs");
+    assert!(ok.new_version);
+    let d = store.case_detail(demo::DEMO_CASE).await.expect("case");
+    assert_eq!((d.scenarios.len(), d.runs.len()), (2, 2));
+    assert_eq!(ok.run.scenario_name, "edited scene");
+}
