@@ -165,6 +165,13 @@ fn bad_study_input_names_the_file_and_place_and_exits_2() {
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("spec.json: parameters[0].path: '/vehicles/5/velocity/speed_kmh' does not exist"), "{err}");
+    // A case's study names the spec file as well, and records nothing.
+    ok(&db, &["case", "new", "F-1", "--title", "bad spec"]);
+    let o = run(&db, &["montecarlo", example, "--spec", p(&spec), "-n", "4", "--case", "F-1"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("spec.json: parameters[0].path: '/vehicles/5/velocity/speed_kmh' does not exist"), "{err}");
+    assert!(!ok(&db, &["case", "show", "F-1"]).contains("montecarlo"), "a refused study was recorded");
     std::fs::write(
         &spec,
         r#"{"format":"recontour-montecarlo/1","parameters":[{"path":"/x","distribution":{"kind":"normal"}}]}"#,

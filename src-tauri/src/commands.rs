@@ -32,7 +32,7 @@ pub struct UiError {
 impl From<AppError> for UiError {
     fn from(e: AppError) -> Self {
         match e {
-            AppError::Input(m) => UiError { kind: "input".into(), messages: m },
+            AppError::Input(m) | AppError::Spec(m) => UiError { kind: "input".into(), messages: m },
             e @ AppError::Cancelled(_) => UiError { kind: "cancelled".into(), messages: vec![e.to_string()] },
             AppError::Store(e) => UiError { kind: "internal".into(), messages: vec![e.to_string()] },
         }

@@ -51,6 +51,15 @@ fn study_failure(path: &str, e: StudyError) -> Failure {
     }
 }
 
+/// A case's study failed: the specification's own errors are named by its file, as without
+/// `--case`; the rest (the case, its scenario, the store) as any case command names them.
+fn case_study_failure(spec_name: &str, e: recontour_app::AppError) -> Failure {
+    match e {
+        recontour_app::AppError::Spec(lines) => study_failure(spec_name, StudyError::Input(lines)),
+        e => app_failure(e),
+    }
+}
+
 fn scenario_file(path: &str, library: &[PathBuf]) -> Result<recontour_engine::Scenario, Failure> {
     let p = Path::new(path);
     let text = read(p)?;
@@ -92,7 +101,7 @@ pub fn montecarlo(
                 let source = scenario_source(scenario, text.as_deref())?;
                 let r = recontour_app::studies::montecarlo(&store, case, source, &spec, n, seed, &monitor).await;
                 store.close().await;
-                let st = r.map_err(app_failure)?;
+                let st = r.map_err(|e| case_study_failure(&spec_name, e))?;
                 emit(&st.result, out, json, &crate::summary::montecarlo(&st.result), true)?;
                 if !json {
                     say!(
@@ -141,7 +150,7 @@ pub fn fit(
                 let source = scenario_source(scenario, text.as_deref())?;
                 let r = recontour_app::studies::fit(&store, case, source, &spec, &monitor).await;
                 store.close().await;
-                let st = r.map_err(app_failure)?;
+                let st = r.map_err(|e| case_study_failure(&spec_name, e))?;
                 write_scenario(&st.result.scenario)?;
                 emit(&st.result, out, json, &crate::summary::fit(&st.result), true)?;
                 if !json {
