@@ -682,22 +682,37 @@ async fn photo_overlay(c: &Client, tmp: &Path) -> Result<(), E> {
     archived(c).await
 }
 
-/// The demo case archived: the page says it is read-only, a run is refused with the store's
-/// message in the window, and reopening it makes it an open case again.
+/// The demo case archived: the page says it is read-only and every button that would change the
+/// case is disabled, saying why; a run from a window that still offers it (the case archived
+/// elsewhere) is refused with the store's message; reopening makes it an open case again.
 async fn archived(c: &Client) -> Result<(), E> {
     click(c, "#tab-overview").await?;
     click(c, "#case-archive").await?;
     click(c, "#case-archive-confirm").await?;
     find(c, "#archived-notice").await?;
-    click(c, "#tab-scene").await?;
+    for (tab, buttons) in [
+        ("overview", &["#report-build"][..]),
+        ("vehicles", &["#add-vehicle-submit"]),
+        ("photos", &["#photo-add"]),
+        ("uncertainty", &["#mc-run", "#fit-run"]),
+        ("scene", &["#run-button"]),
+    ] {
+        click(c, &format!("#tab-{tab}")).await?;
+        for b in buttons {
+            let e = find(c, b).await?;
+            assert!(!e.is_enabled().await?, "{b} is enabled in an archived case");
+            assert!(e.attr("title").await?.unwrap_or_default().contains("archived"), "{b} does not say why");
+        }
+    }
+    screenshot(c, "16-archived-case").await?;
     let label = find(c, "#tab-results").await?.text().await?;
-    click(c, "#run-button").await?;
+    let run = find(c, "#run-button").await?;
+    c.execute("arguments[0].disabled = false; arguments[0].click();", vec![serde_json::to_value(&run)?]).await?;
     wait_for("the refusal of a run in an archived case", || async {
         Ok(find(c, "#error").await?.text().await?.contains("is archived"))
     })
     .await?;
     assert_eq!(find(c, "#tab-results").await?.text().await?, label, "no run was added");
-    screenshot(c, "16-archived-case").await?;
     click(c, "#tab-overview").await?;
     click(c, "#case-reopen").await?;
     click(c, "#case-reopen-confirm").await?;

@@ -6,7 +6,7 @@ import type { CaseFields } from './bindings/CaseFields';
 import type { LibraryItem } from './bindings/LibraryItem';
 import type { RunView } from './bindings/RunView';
 import { CaseFieldInputs, caseFieldErrors } from './CaseList';
-import { STATUS_LABEL, TextField, fileBytes, shortTime } from './common';
+import { STATUS_LABEL, TextField, fileBytes, readOnly, shortTime } from './common';
 import { attempt, clearError } from './errors';
 import { OverlayPanel } from './Overlay';
 import { ReportsPanel } from './Reports';
@@ -349,7 +349,7 @@ function VehiclesTab({ detail, onChanged }: { detail: CaseDetail; onChanged: () 
         <TextField id="add-vehicle-party" label="Party" value={party} onInput={setParty} />
         <TextField id="add-vehicle-plate" label="Plate" value={plate} onInput={setPlate} />
         <div class="actions">
-          <button id="add-vehicle-submit" class="primary" type="submit">
+          <button id="add-vehicle-submit" class="primary" type="submit" disabled={readOnly(detail).locked} title={readOnly(detail).why}>
             Add vehicle
           </button>
           {chosen && (
@@ -460,7 +460,7 @@ function PhotosTab({ detail, onChanged }: { detail: CaseDetail; onChanged: () =>
         </label>
         <TextField id="photo-caption" label="Caption" value={caption} onInput={setCaption} />
         <div class="actions">
-          <button id="photo-add" class="primary" type="submit">
+          <button id="photo-add" class="primary" type="submit" disabled={readOnly(detail).locked} title={readOnly(detail).why}>
             Add photo
           </button>
           {note && <span class="ok">{note}</span>}

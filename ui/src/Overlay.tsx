@@ -9,7 +9,7 @@ import type { CasePhoto } from './bindings/CasePhoto';
 import type { PhotoImage } from './bindings/PhotoImage';
 import type { Plane } from './bindings/Plane';
 import type { RunView } from './bindings/RunView';
-import { NumField } from './common';
+import { NumField, readOnly } from './common';
 import { attempt, clearError } from './errors';
 import { type ClickPoint, type CrushInput, buildSpec, clickToPixel, pixelToShown, pointProblems, topViewToPlane } from './overlay';
 import { fmt } from './units';
@@ -271,7 +271,13 @@ export function OverlayPanel({ detail, photo, onClose, onSaved }: { detail: Case
             <button id="overlay-preview" class="primary" type="button" disabled={busy || problems.length > 0} onClick={() => compute(false)}>
               Compute overlay
             </button>
-            <button id="overlay-save" type="button" disabled={busy || problems.length > 0} onClick={() => compute(true)}>
+            <button
+              id="overlay-save"
+              type="button"
+              disabled={busy || problems.length > 0 || readOnly(detail).locked}
+              title={readOnly(detail).why}
+              onClick={() => compute(true)}
+            >
               Save overlay to case
             </button>
             {note && (

@@ -4,7 +4,7 @@ import { useState } from 'preact/hooks';
 import { buildReport, saveReport, verifyReport } from './api';
 import type { CaseDetail } from './bindings/CaseDetail';
 import type { Verification } from './bindings/Verification';
-import { shortTime } from './common';
+import { readOnly, shortTime } from './common';
 import { attempt, clearError } from './errors';
 
 export function ReportsPanel({ detail, onChanged }: { detail: CaseDetail; onChanged: () => void }) {
@@ -137,7 +137,14 @@ export function ReportsPanel({ detail, onChanged }: { detail: CaseDetail; onChan
           <span class="lbl">Expert's qualification (on the cover)</span>
           <input id="report-qualification" value={qualification} onInput={(e) => setQualification(e.currentTarget.value)} />
         </label>
-        <button id="report-build" class="primary" type="button" disabled={busy || runs.length === 0} onClick={build}>
+        <button
+          id="report-build"
+          class="primary"
+          type="button"
+          disabled={busy || runs.length === 0 || readOnly(detail).locked}
+          title={readOnly(detail).why}
+          onClick={build}
+        >
           {busy ? 'Building…' : 'Build report'}
         </button>
         {runs.length === 0 && <p class="hint">Run the scene first: a report reports a run.</p>}

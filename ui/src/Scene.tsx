@@ -5,7 +5,7 @@ import type { Obstacle } from './bindings/Obstacle';
 import type { Progress } from './bindings/Progress';
 import type { RunView } from './bindings/RunView';
 import type { VehicleDef } from './bindings/VehicleDef';
-import { NumField, Section } from './common';
+import { NumField, Section, readOnly } from './common';
 import { COLORS, Grid, ScaleAndAxes, VehicleShape, poseTransform, worldTransform } from './draw';
 import { attempt, clearError, showError } from './errors';
 import {
@@ -160,7 +160,7 @@ export function SceneTab({ detail, active, onRun }: { detail: CaseDetail; active
             Scene “{scene.name}” · {source}
           </span>
           <span class="spacer" />
-          <button id="run-button" class="primary" disabled={running} onClick={run}>
+          <button id="run-button" class="primary" disabled={running || readOnly(detail).locked} title={readOnly(detail).why} onClick={run}>
             Run (RODM)
           </button>
           <progress id="run-progress" max={1} value={frac} title={progress ? `t = ${progress.t_s.toFixed(3)} s` : ''} />

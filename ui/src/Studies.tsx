@@ -8,7 +8,7 @@ import type { FitResult } from './bindings/FitResult';
 import type { McResult } from './bindings/McResult';
 import type { Stats } from './bindings/Stats';
 import type { StudyProgress } from './bindings/StudyProgress';
-import { shortTime } from './common';
+import { readOnly, shortTime } from './common';
 import { showError } from './errors';
 import { colorOf, PlanView } from './draw';
 import type { Pt } from './geometry';
@@ -144,7 +144,7 @@ export function UncertaintyTab({ detail, onChanged }: { detail: CaseDetail; onCh
               <span class="lbl">Seed</span>
               <input id="mc-seed" type="text" inputMode="numeric" value={seed} onInput={(e) => setSeed(e.currentTarget.value)} />
             </label>
-            <button id="mc-run" class="primary" disabled={busy !== null} onClick={() => go('mc')}>
+            <button id="mc-run" class="primary" disabled={busy !== null || readOnly(detail).locked} title={readOnly(detail).why} onClick={() => go('mc')}>
               Run Monte Carlo
             </button>
           </div>
@@ -160,7 +160,7 @@ export function UncertaintyTab({ detail, onChanged }: { detail: CaseDetail; onCh
             <textarea id="fit-spec" rows={12} class="mono" value={fitSpec} onInput={(e) => setFitSpec(e.currentTarget.value)} />
           </details>
           <div class="toolbar">
-            <button id="fit-run" class="primary" disabled={busy !== null} onClick={() => go('fit')}>
+            <button id="fit-run" class="primary" disabled={busy !== null || readOnly(detail).locked} title={readOnly(detail).why} onClick={() => go('fit')}>
               Fit unknowns
             </button>
           </div>

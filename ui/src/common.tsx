@@ -2,6 +2,7 @@
 
 import type { ComponentChildren } from 'preact';
 import { useEffect, useState } from 'preact/hooks';
+import type { CaseDetail } from './bindings/CaseDetail';
 import { inputText, parseNumber, type NumberSpec } from './units';
 
 interface NumFieldProps {
@@ -111,6 +112,15 @@ export function Section({ title, children, actions }: { title: string; children:
 /** A file's bytes, read in the window. */
 export async function fileBytes(f: File): Promise<Uint8Array> {
   return new Uint8Array(await f.arrayBuffer());
+}
+
+/**
+ * The write buttons of an archived case are disabled, with this as their tooltip: the store
+ * refuses every change to such a case, and a button that can only fail should not be offered.
+ */
+export function readOnly(d: CaseDetail): { locked: boolean; why: string | undefined } {
+  const locked = d.case.status === 'archived';
+  return { locked, why: locked ? 'The case is archived and read-only: reopen it first (Overview, Reopen…)' : undefined };
 }
 
 export const STATUS_LABEL: Record<string, string> = {
