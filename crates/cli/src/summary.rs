@@ -246,7 +246,8 @@ pub fn montecarlo(r: &recontour_uncertainty::montecarlo::McResult) -> String {
     let _ = writeln!(o, "\n{:<34} {:>10} {:>10} {:>10}", "varied input", "p5", "p50", "p95");
     for p in &r.parameters {
         if let Some(s) = &p.stats {
-            let _ = writeln!(o, "{:<34} {:>10.3} {:>10.3} {:>10.3}", p.label, s.p5, s.p50, s.p95);
+            let label = recontour_uncertainty::with_unit(&p.label, &p.path);
+            let _ = writeln!(o, "{:<34} {:>10.3} {:>10.3} {:>10.3}", label, s.p5, s.p50, s.p95);
         }
     }
     let _ = writeln!(
@@ -332,7 +333,7 @@ pub fn fit(r: &recontour_uncertainty::fit::FitResult) -> String {
         let _ = writeln!(
             o,
             "{:<34} {:>10.3} {:>10.3} {:>10} {:>18}{}",
-            u.label,
+            recontour_uncertainty::with_unit(&u.label, &u.path),
             u.start,
             u.value,
             se,
@@ -343,11 +344,9 @@ pub fn fit(r: &recontour_uncertainty::fit::FitResult) -> String {
     let _ = writeln!(o, "\n{:<24} {:>10} {:>10} {:>8} {:>10}", "measurement", "measured", "computed", "sd", "(c-m)/sd");
     for x in &r.residuals {
         let c = x.computed.map_or("—".to_string(), |c| format!("{c:.3}"));
-        let _ = writeln!(
-            o,
-            "{:<24} {:>10.3} {:>10} {:>8.3} {:>10.2} {}",
-            x.measurement, x.measured, c, x.sd, x.normalised, x.unit
-        );
+        // The unit is the measurement's (measured, computed, sd); the last column has none.
+        let name = format!("{} ({})", x.measurement, x.unit);
+        let _ = writeln!(o, "{:<24} {:>10.3} {:>10} {:>8.3} {:>10.2}", name, x.measured, c, x.sd, x.normalised);
         if let Some(n) = &x.note {
             let _ = writeln!(o, "    {n}");
         }
@@ -356,7 +355,8 @@ pub fn fit(r: &recontour_uncertainty::fit::FitResult) -> String {
     for i in &r.sensitivity.to_inputs {
         let changes: Vec<String> =
             i.change.iter().zip(&r.unknowns).map(|(c, u)| format!("{} {:+.3}", u.label, c)).collect();
-        let _ = writeln!(o, "  {} {:+} (from {}): {}", i.label, i.step, i.nominal, changes.join(", "));
+        let label = recontour_uncertainty::with_unit(&i.label, &i.path);
+        let _ = writeln!(o, "  {label} {:+} (from {}): {}", i.step, i.nominal, changes.join(", "));
     }
     o
 }

@@ -38,6 +38,36 @@ pub enum StudyError {
 
 pub type Result<T> = std::result::Result<T, StudyError>;
 
+/// The unit of the scenario value a JSON Pointer addresses, read from its key: the formats name
+/// every unit in the key (`speed_kmh`, `b_n_per_m2`), so no table of "supported" inputs is
+/// needed; `""` for a pure number (a friction, a brake fraction, a restitution).
+pub fn unit_of(path: &str) -> &'static str {
+    // Longer suffixes first: `_n_per_m` also ends in `_m`.
+    const UNITS: [(&str, &str); 11] = [
+        ("_n_per_m2", "N/m²"),
+        ("_n_per_m", "N/m"),
+        ("_kgm2", "kg·m²"),
+        ("_kmh", "km/h"),
+        ("_degs", "deg/s"),
+        ("_deg", "deg"),
+        ("_mps2", "m/s²"),
+        ("_kg", "kg"),
+        ("_ms", "ms"),
+        ("_m", "m"),
+        ("_s", "s"),
+    ];
+    let key = path.rsplit('/').next().unwrap_or(path);
+    UNITS.iter().find(|(suffix, _)| key.ends_with(suffix)).map_or("", |(_, unit)| unit)
+}
+
+/// A varied input's or unknown's label with its unit, `speed of A (km/h)`, as tables print it.
+pub fn with_unit(label: &str, path: &str) -> String {
+    match unit_of(path) {
+        "" => label.to_string(),
+        u => format!("{label} ({u})"),
+    }
+}
+
 /// Follows a study from any thread: progress after each run, and whether to stop.
 pub trait Monitor: Sync {
     /// `done` runs of an expected `total` are finished (a fit's total is its evaluation budget).
@@ -193,5 +223,31 @@ impl<'a> Counter<'a> {
     }
     pub(crate) fn done(&self) -> usize {
         self.done.load(Ordering::Relaxed)
+    }
+}
+
+#[cfg(test)]
+mod unit_tests {
+    use super::{unit_of, with_unit};
+
+    #[test]
+    fn units_come_from_the_keys() {
+        for (path, unit) in [
+            ("/vehicles/0/velocity/speed_kmh", "km/h"),
+            ("/vehicles/1/position/heading_deg", "deg"),
+            ("/vehicles/0/velocity/yaw_rate_degs", "deg/s"),
+            ("/vehicles/0/vehicle/stiffness/front/a_n_per_m", "N/m"),
+            ("/vehicles/0/vehicle/stiffness/front/b_n_per_m2", "N/m²"),
+            ("/vehicles/0/overrides/mass_kg", "kg"),
+            ("/vehicles/0/vehicle/yaw_inertia_kgm2", "kg·m²"),
+            ("/vehicles/0/position/x_m", "m"),
+            ("/environment/road_friction", ""),
+            ("/vehicles/0/wheels/2/brake", ""),
+            ("/vehicles/0/vehicle/stiffness/front/restitution", ""),
+        ] {
+            assert_eq!(unit_of(path), unit, "{path}");
+        }
+        assert_eq!(with_unit("speed of A", "/vehicles/0/velocity/speed_kmh"), "speed of A (km/h)");
+        assert_eq!(with_unit("road friction", "/environment/road_friction"), "road friction");
     }
 }
