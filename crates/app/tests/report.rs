@@ -133,6 +133,19 @@ async fn a_report_stands_up_to_the_readers_tools() {
     ] {
         assert!(text.contains(needle), "'{needle}' is not in the text");
     }
+    // Read across line breaks: the summary says the speeds are inputs that no study has tested,
+    // the inputs name the braking assumed (the Fiorino's wheels lock at the impact, the Audi's
+    // brakes are applied), and the audit trail names the run by its model.
+    let flat = text.split_whitespace().collect::<Vec<_>>().join(" ");
+    for needle in [
+        "are inputs of the scenario, not findings of this run; no Monte Carlo study or backward fit",
+        "locked from first contact",
+        "brake 1.00",
+        "RODM run",
+        "a run warns beyond 5 %",
+    ] {
+        assert!(flat.contains(needle), "'{needle}' is not in the text:\n{flat}");
+    }
     let pages: usize = info
         .lines()
         .find(|l| l.starts_with("Pages:"))
@@ -380,8 +393,21 @@ async fn a_report_prints_the_studies_of_its_scenario() {
         format!("{fitted:.2}"),
         format!("delta-V {v0} (km/h)"),
         "road friction (from 0.8".into(),
+        "speed of the Fiorino (km/h)".into(),
     ] {
         assert!(text.contains(&needle), "'{needle}' is not in the report:\n{text}");
+    }
+    // The summary gives what the studies found (read across line breaks), and the audit trail
+    // tells the two studies apart.
+    let flat = text.split_whitespace().collect::<Vec<_>>().join(" ");
+    let se = fit.result.unknowns[0].standard_error.expect("identifiable");
+    for needle in [
+        format!("{v0} {:.1} to {:.1} km/h", dv.p5, dv.p95),
+        format!("gives speed of the Fiorino {fitted:.1} ± {se:.1} km/h"),
+        "Monte Carlo study".into(),
+        "backward fit".into(),
+    ] {
+        assert!(flat.contains(&needle), "'{needle}' is not in the report:\n{flat}");
     }
     assert!(!text.contains("No uncertainty analysis"), "the no-studies paragraph must give way to the studies");
 }
@@ -438,5 +464,38 @@ async fn a_run_checked_at_half_the_time_step_reports_the_check() {
         for (p, (w, half)) in printed.iter().zip(want) {
             assert!((p - w).abs() <= half + 1e-12, "{row}: {p} against {w}");
         }
+    }
+}
+
+/// A case's overrides are printed as simulated: the overridden stiffness in the stiffness table,
+/// the library values they replace among the sources, and the library's yaw inertia said to be
+/// for the library's mass, not the overridden one.
+#[tokio::test]
+async fn a_report_prints_the_overrides_as_simulated() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let store = demo_store(dir.path(), "expert").await;
+    let mut s: serde_json::Value = serde_json::from_str(demo::DEMO_SCENARIO).expect("json");
+    s["name"] = "heavier Fiorino, stiffer front".into();
+    s["vehicles"][0]["overrides"] =
+        serde_json::json!({ "mass_kg": 1480, "stiffness": { "front": { "b_n_per_m2": 1234000 } } });
+    let text = s.to_string();
+    let source = recontour_app::ScenarioSource::Text { text: &text, file: "heavier.json" };
+    let out = recontour_app::run_scenario(&store, demo::DEMO_CASE, source, &mut recontour_engine::NoObserver)
+        .await
+        .expect("runs");
+    let r = reports::build_report(&store, demo::DEMO_CASE, Some(&out.run.uuid), Paper::A4, None, false)
+        .await
+        .expect("report");
+    let pdf = dir.path().join("report.pdf");
+    std::fs::write(&pdf, &r.pdf).expect("write");
+    let text = tool(dir.path(), &["pdftotext", "-layout", pdf.to_str().expect("utf8"), "-"]);
+    let flat = text.split_whitespace().collect::<Vec<_>>().join(" ");
+    let front = text
+        .lines()
+        .find(|l| l.split_whitespace().take(2).eq(["fiorino", "front"]))
+        .expect("the Fiorino's front zone row");
+    assert!(front.split_whitespace().any(|w| w == "1234.0"), "not the overridden B: {front}");
+    for needle in ["mass 1480 kg (library 1255 kg)", "stiffness of the front zone(s)", "2050 (given in the"] {
+        assert!(flat.contains(needle), "'{needle}' is not in the report:\n{flat}");
     }
 }

@@ -437,7 +437,7 @@ fn simulate_once(s: &Scenario, opts: &RunOptions, obs: &mut dyn Observer) -> Res
 /// Energy residual (relative to the initial kinetic energy) beyond which a run warns: the
 /// validated crashes stay below 2 %, glancing high-friction contacts reach about 10 %, corners
 /// interlocked with high friction more (tests/interlocked.rs).
-const ENERGY_WARNING_REL: f64 = 0.05;
+pub const ENERGY_WARNING_REL: f64 = 0.05;
 
 /// A vehicle is at rest below this speed and yaw rate (with tyres; in contact only with forces
 /// its tyres can hold, see the module docs).

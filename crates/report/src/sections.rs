@@ -334,12 +334,21 @@ fn summary(l: &mut Layout, input: &ReportInput) {
         }
         l.para(&t);
     }
+    l.para(&crate::studies::summary(&input.studies));
     let b = &r.balances;
     l.para(&format!(
         "Checks of the run: linear momentum is conserved to {:.0e} (relative) and the energy balance closes to {:.2} % \
-         of the initial kinetic energy.",
+         of the initial kinetic energy ({}).",
         b.momentum_residual_rel,
-        b.energy_residual_rel * 100.0
+        b.energy_residual_rel * 100.0,
+        if b.energy_residual_rel.abs() > recontour_engine::sim::ENERGY_WARNING_REL {
+            format!(
+                "beyond the {} % at which a run warns: delta-V and Ed carry that much uncertainty",
+                recontour_engine::sim::ENERGY_WARNING_REL * 100.0
+            )
+        } else {
+            format!("a run warns beyond {} %", recontour_engine::sim::ENERGY_WARNING_REL * 100.0)
+        }
     ));
     if let Some(c) = &r.step_check {
         l.para(&format!(
@@ -431,12 +440,54 @@ fn vehicles(l: &mut Layout, input: &ReportInput) {
     let mut sources = Vec::new();
     for (i, v) in input.result.vehicles.iter().enumerate() {
         let s = input.result.settings.vehicles.get(i);
-        let Some(d) = vehicle_def(input, &v.id) else { continue };
+        let Some(lib) = vehicle_def(input, &v.id) else { continue };
+        let over = input.scenario.vehicles.iter().find(|x| x.id == v.id).and_then(|x| x.overrides.as_ref());
+        // The values as simulated: the library's with the case's overrides, which the sources
+        // table names with the library's values they replace.
+        let d = &over.map_or_else(|| lib.clone(), |o| lib.with_overrides(o));
+        let mut inertia_source = s.map(|s| s.yaw_inertia_source.clone());
+        if let Some(o) = over {
+            let mut changed = Vec::new();
+            if let Some(m) = o.mass_kg {
+                changed.push(format!("mass {} kg (library {} kg)", f(m, 0), f(lib.mass_kg, 0)));
+                if o.yaw_inertia_kgm2.is_none() && lib.yaw_inertia_kgm2.is_some() {
+                    inertia_source = Some(format!(
+                        "given in the library for its {} kg, not scaled to the case's mass",
+                        f(lib.mass_kg, 0)
+                    ));
+                }
+            }
+            if let Some(j) = o.yaw_inertia_kgm2 {
+                let was = lib.yaw_inertia_kgm2.map_or("estimated".into(), |j| format!("{} kg m²", f(j, 0)));
+                changed.push(format!("yaw inertia {} kg m² (library {was})", f(j, 0)));
+                inertia_source = Some("case override".into());
+            }
+            if let Some(a) = o.cg_to_front_axle_m {
+                changed.push(format!("CG–front axle {} m (library {} m)", f(a, 2), f(lib.cg_to_front_axle_m, 2)));
+            }
+            if let Some(st) = &o.stiffness {
+                let zones: Vec<&str> = [
+                    ("front", st.front.is_some()),
+                    ("rear", st.rear.is_some()),
+                    ("side", st.side.is_some()),
+                    ("wheel", st.wheel.is_some()),
+                    ("corner", st.corner.is_some()),
+                ]
+                .into_iter()
+                .filter_map(|(z, on)| on.then_some(z))
+                .collect();
+                changed.push(format!("stiffness of the {} zone(s), as in the Stiffness table", zones.join(", ")));
+            }
+            if !changed.is_empty() {
+                sources.push(vec![v.id.clone(), "case overrides".into(), changed.join("; ")]);
+            }
+        }
         rows.push(vec![
             v.id.clone(),
             format!("{} {} ({}), {}", d.make, d.model, d.years, d.class),
             s.map_or_else(|| f(d.mass_kg, 0), |s| f(s.mass_kg, 0)),
-            s.map_or_else(|| "—".into(), |s| format!("{} ({})", f(s.yaw_inertia_kgm2, 0), s.yaw_inertia_source)),
+            s.zip(inertia_source)
+                .map_or_else(|| "—".into(), |(s, src)| format!("{} ({src})", f(s.yaw_inertia_kgm2, 0))),
             format!("{} × {}", f(d.length_m, 2), f(d.width_m, 2)),
             f(d.wheelbase_m, 2),
             format!("{} / {}", f(d.track_front_m, 2), f(d.track_rear_m, 2)),
@@ -496,45 +547,74 @@ fn inputs(l: &mut Layout, input: &ReportInput) {
         st.nodes_per_vehicle,
         f(st.max_time_s, 1)
     ));
-    let rows: Vec<Vec<String>> =
-        s.vehicles
-            .iter()
-            .map(|v| {
-                let wheels: Vec<String> = v
-                    .wheels
-                    .iter()
-                    .map(|w| {
-                        let mut t = serde_json::to_value(w.wheel)
-                            .ok()
-                            .and_then(|v| v.as_str().map(str::to_string))
-                            .unwrap_or_default();
-                        if let Some(b) = w.brake {
-                            t.push_str(&format!(" brake {}", f(b, 2)));
-                        }
-                        if w.locked == Some(true) {
-                            t.push_str(" locked");
-                        }
-                        if let Some(st) = w.steer_deg {
-                            t.push_str(&format!(" steer {}°", f(st, 1)));
-                        }
-                        t
-                    })
-                    .collect();
-                let measured = v.measured.as_ref().and_then(|m| m.rest.as_ref()).map_or_else(
-                    || "—".into(),
-                    |r| format!("{}, {}, {}°", f(r.x_m, 2), f(r.y_m, 2), f(r.heading_deg, 0)),
-                );
-                vec![
-                    v.id.clone(),
-                    format!("{}, {}, {}°", f(v.position.x_m, 2), f(v.position.y_m, 2), f(v.position.heading_deg, 1)),
-                    f(v.velocity.speed_kmh, 1),
-                    opt(v.velocity.direction_deg, 1),
-                    opt(v.velocity.yaw_rate_degs, 1),
-                    if wheels.is_empty() { "rolling freely".into() } else { wheels.join("; ") },
-                    measured,
-                ]
-            })
-            .collect();
+    let rows: Vec<Vec<String>> = s
+        .vehicles
+        .iter()
+        .map(|v| {
+            let settings: Vec<(String, String)> = v
+                .wheels
+                .iter()
+                .map(|w| {
+                    let name = serde_json::to_value(w.wheel)
+                        .ok()
+                        .and_then(|v| v.as_str().map(|s| s.replace('_', " ")))
+                        .unwrap_or_default();
+                    let mut t = String::new();
+                    if let Some(b) = w.brake {
+                        t.push_str(&format!(" brake {}", f(b, 2)));
+                    }
+                    if w.locked == Some(true) {
+                        t.push_str(" locked");
+                    }
+                    // What most run-outs turn on: the wheels a crash locks (scenario key
+                    // `locked_after_impact`), printed so the reader sees the braking assumed.
+                    if w.locked_after_impact == Some(true) && w.locked != Some(true) {
+                        t.push_str(" locked from first contact");
+                    }
+                    if let Some(st) = w.steer_deg {
+                        t.push_str(&format!(" steer {}°", f(st, 1)));
+                    }
+                    if t.is_empty() {
+                        t.push_str(" rolling freely");
+                    }
+                    (name, t)
+                })
+                .collect();
+            // Wheels set alike are named together: "front left, front right: locked".
+            let mut wheels: Vec<(Vec<String>, String)> = Vec::new();
+            for (name, t) in settings {
+                match wheels.iter_mut().find(|(_, u)| *u == t) {
+                    Some((names, _)) => names.push(name),
+                    None => wheels.push((vec![name], t)),
+                }
+            }
+            let wheels: Vec<String> =
+                wheels.into_iter().map(|(names, t)| format!("{}:{t}", names.join(", "))).collect();
+            let rest = v
+                .measured
+                .as_ref()
+                .and_then(|m| m.rest.as_ref())
+                .map(|r| format!("rest {}, {} m, {}°", f(r.x_m, 2), f(r.y_m, 2), f(r.heading_deg, 0)));
+            let crush = v
+                .measured
+                .as_ref()
+                .and_then(|m| m.crush_m.as_ref())
+                .map(|c| format!("crush {} m", c.iter().map(|c| f(*c, 2)).collect::<Vec<_>>().join(" ")));
+            let measured = match [rest, crush].into_iter().flatten().collect::<Vec<_>>() {
+                m if m.is_empty() => "—".into(),
+                m => m.join("; "),
+            };
+            vec![
+                v.id.clone(),
+                format!("{}, {}, {}°", f(v.position.x_m, 2), f(v.position.y_m, 2), f(v.position.heading_deg, 1)),
+                f(v.velocity.speed_kmh, 1),
+                opt(v.velocity.direction_deg, 1),
+                opt(v.velocity.yaw_rate_degs, 1),
+                if wheels.is_empty() { "rolling freely".into() } else { wheels.join("; ") },
+                measured,
+            ]
+        })
+        .collect();
     l.table(
         &[
             col("Id", 0.6, Align::Left),
@@ -543,7 +623,7 @@ fn inputs(l: &mut Layout, input: &ReportInput) {
             col("Direction (deg)", 0.9, Align::Right),
             col("Yaw rate (deg/s)", 0.9, Align::Right),
             col("Wheels", 2.0, Align::Left),
-            col("Measured rest", 1.5, Align::Left),
+            col("Measured", 1.5, Align::Left),
         ],
         &rows,
     );
@@ -912,6 +992,11 @@ fn appendix(l: &mut Layout, input: &ReportInput) {
         ],
     );
     l.heading(2, "Audit trail of the case");
+    l.para(
+        "Every change to the case, as the case store's hash-chained log holds it (`recontour audit verify` checks the \
+         chain). The sequence numbers are the store's, shared by all the cases it holds, so a case's entries need \
+         not start at 1 nor follow on from each other. Times are to the second here, in full in the store.",
+    );
     let rows: Vec<Vec<String>> = input
         .detail
         .audit
@@ -919,9 +1004,9 @@ fn appendix(l: &mut Layout, input: &ReportInput) {
         .map(|a| {
             vec![
                 a.seq.to_string(),
-                a.at.clone(),
+                to_the_second(&a.at),
                 a.actor.clone(),
-                format!("{} {}", a.action, a.entity),
+                audit_action(a),
                 a.hash.chars().take(16).collect(),
             ]
         })
@@ -936,4 +1021,29 @@ fn appendix(l: &mut Layout, input: &ReportInput) {
         ],
         &rows,
     );
+}
+
+/// An audit entry's action as a reader names it: every recorded computation is a `run` in the
+/// store, told apart by its model.
+fn audit_action(a: &recontour_store::AuditEntry) -> String {
+    if a.action == "run" {
+        return match a.detail["model"].as_str() {
+            Some("rodm") => "RODM run".into(),
+            Some("montecarlo") => "Monte Carlo study".into(),
+            Some("fit") => "backward fit".into(),
+            Some("impulse") => "impulse–momentum check".into(),
+            Some(m) => format!("{m} run"),
+            None => "run".into(),
+        };
+    }
+    format!("{} {}", a.action, a.entity)
+}
+
+/// `2026-12-24T19:17:56.002533493Z` as `2026-12-24 19:17:56`: a stored RFC 3339 time cut to the
+/// second, which fits its column; any other text is printed as it is.
+pub(crate) fn to_the_second(t: &str) -> String {
+    match (t.get(..10), t.get(11..19)) {
+        (Some(d), Some(s)) if t.as_bytes().get(10) == Some(&b'T') => format!("{d} {s}"),
+        _ => t.to_string(),
+    }
 }

@@ -8,7 +8,7 @@ use recontour_uncertainty::stats::{PercentileIntervals, fraction_text, interval_
 
 use crate::figures::{Key, Shape, color, plan, plot};
 use crate::layout::{Align, Col, Layout};
-use crate::sections::{col, f};
+use crate::sections::{col, f, to_the_second};
 
 /// A recorded study, as the report prints it.
 pub enum ReportStudy {
@@ -69,6 +69,81 @@ pub fn section(l: &mut Layout, studies: &[ReportStudy]) {
     }
 }
 
+/// The summary's account of the studies: the impact speeds of the reported run are inputs, so a
+/// reader of the summary must learn there what the fits and Monte Carlo studies made of them.
+pub fn summary(studies: &[ReportStudy]) -> String {
+    if studies.is_empty() {
+        return "The pre-impact speeds, headings and positions above are inputs of the scenario, not findings of \
+                this run; no Monte Carlo study or backward fit of them has been recorded (see \"Uncertainty and \
+                backward reconstruction\")."
+            .into();
+    }
+    let mut out = vec![
+        "The pre-impact speeds, headings and positions above are inputs of the scenario; what the recorded studies \
+         (section \"Uncertainty and backward reconstruction\") make of them:"
+            .to_string(),
+    ];
+    let mut items = Vec::new();
+    for s in studies {
+        match s {
+            ReportStudy::Fit { run_uuid, created_at, result: r } => {
+                let values: Vec<String> = r
+                    .unknowns
+                    .iter()
+                    .map(|u| {
+                        let unit = match recontour_uncertainty::unit_of(&u.path) {
+                            "" => String::new(),
+                            u => format!(" {u}"),
+                        };
+                        // A friction or a brake fraction needs two decimals, a speed or a mass one.
+                        let d = if u.value.abs() < 10.0 { 2 } else { 1 };
+                        let se = u.standard_error.map_or(String::new(), |e| format!(" ± {}", f(e, d)));
+                        let bound = if u.at_bound { " (at a bound of its range)" } else { "" };
+                        format!("{} {}{se}{unit}{bound}", u.label, f(u.value, d))
+                    })
+                    .collect();
+                items.push(format!(
+                    "the backward fit {} of {} gives {} (± one standard error){}",
+                    short(run_uuid),
+                    to_the_second(created_at),
+                    values.join(", "),
+                    if r.converged { "" } else { ", but its search did NOT converge, so these are not a best fit" }
+                ));
+            }
+            ReportStudy::Montecarlo { run_uuid, created_at, result: r, .. } => {
+                let dv: Vec<String> = r
+                    .vehicles
+                    .iter()
+                    .filter_map(|v| {
+                        v.delta_v_kmh.as_ref().map(|st| format!("{} {} to {} km/h", v.id, f(st.p5, 1), f(st.p95, 1)))
+                    })
+                    .collect();
+                let within = r.within_all_fraction.map_or(String::new(), |x| {
+                    format!(
+                        ", and {} of its runs agree with every measurement",
+                        fraction_text(x, r.within_all_fraction_ci95)
+                    )
+                });
+                items.push(format!(
+                    "in the Monte Carlo study {} of {} ({} runs), delta-V lies between the 5th and 95th percentiles \
+                     {}{within}",
+                    short(run_uuid),
+                    to_the_second(created_at),
+                    r.completed,
+                    dv.join(", ")
+                ));
+            }
+        }
+    }
+    out.push(items.join("; ") + ".");
+    out.join(" ")
+}
+
+/// A run's identifier as the summary cites it (the tables give it whole).
+fn short(uuid: &str) -> &str {
+    uuid.get(..8).unwrap_or(uuid)
+}
+
 fn montecarlo(l: &mut Layout, uuid: &str, created: &str, r: &McResult, measured: &[Option<[f64; 2]>]) {
     l.heading(2, &format!("Monte Carlo study, {} samples", r.samples_requested));
     l.para(&format!(
@@ -94,7 +169,7 @@ fn montecarlo(l: &mut Layout, uuid: &str, created: &str, r: &McResult, measured:
         .map(|(p, s)| {
             let st = s.stats.as_ref();
             vec![
-                s.label.clone(),
+                recontour_uncertainty::with_unit(&s.label, &s.path),
                 f(s.nominal, 3),
                 distribution(&p.distribution),
                 st.map_or("—".into(), |st| f(st.p5, 3)),
@@ -288,7 +363,7 @@ fn fit(l: &mut Layout, uuid: &str, created: &str, r: &FitResult) {
         .iter()
         .map(|u| {
             vec![
-                u.label.clone(),
+                recontour_uncertainty::with_unit(&u.label, &u.path),
                 f(u.start, 2),
                 f(u.value, 2),
                 u.standard_error.map_or("—".into(), |s| f(s, 2)),
@@ -334,16 +409,19 @@ fn fit(l: &mut Layout, uuid: &str, created: &str, r: &FitResult) {
     }
     l.para(&format!("Sensitivity: {}.", r.sensitivity.note));
     if !r.sensitivity.to_inputs.is_empty() && r.sensitivity.identifiable {
+        let titles: Vec<String> =
+            r.unknowns.iter().map(|u| recontour_uncertainty::with_unit(&u.label, &u.path)).collect();
         let mut cols = vec![col("Input changed", 2.4, Align::Left), col("Change", 1.2, Align::Right)];
-        for u in &r.unknowns {
-            cols.push(Col { title: u.label.as_str(), share: 1.2, align: Align::Right });
+        for t in &titles {
+            cols.push(Col { title: t.as_str(), share: 1.2, align: Align::Right });
         }
         let rows: Vec<Vec<String>> = r
             .sensitivity
             .to_inputs
             .iter()
             .map(|i| {
-                let mut row = vec![format!("{} (from {})", i.label, f(i.nominal, 3)), format!("{:+}", i.step)];
+                let label = recontour_uncertainty::with_unit(&i.label, &i.path);
+                let mut row = vec![format!("{label} (from {})", f(i.nominal, 3)), format!("{:+}", i.step)];
                 row.extend(i.change.iter().map(|c| format!("{c:+.2}")));
                 row
             })
