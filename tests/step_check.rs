@@ -189,3 +189,25 @@ fn a_step_too_coarse_for_the_closing_speed_is_warned_about() {
     let w = coarse(50.0, 40.0, 20.0).expect("a warning");
     assert!(w.contains("per time step of 20 ms"), "{w}");
 }
+
+/// Without tyres no vehicle comes to rest: the check says the rest positions were not compared,
+/// not that they agree to 0.00 m; a vehicle that neither run has at rest is named as left out.
+#[test]
+fn rest_positions_that_neither_run_has_are_said_not_compared() {
+    use recontour_engine::stepcheck::rest_text;
+    let r = run(&checked(with_tyres(50.0, 40.0, 150.0, 0.0)));
+    let c = r.step_check.as_ref().expect("a step check");
+    assert!(r.vehicles.iter().all(|v| v.rest.is_none()));
+    assert_eq!(rest_text(c), "rest positions not compared (no vehicle comes to rest in both runs)");
+    let r = run(&checked(long_contact()));
+    let c = r.step_check.as_ref().expect("a step check");
+    let text = rest_text(c);
+    assert!(text.starts_with(&format!("rest positions within {:.2} m", c.max_rest_shift_m)), "{text}");
+    assert!(!text.contains("not compared"), "{text}");
+    // The second vehicle as if neither run had it at rest (still moving at max_time_s).
+    let mut c = c.clone();
+    let v = &mut c.vehicles[1];
+    (v.rest, v.rest_shift_m, v.rest_heading_change_deg) = (None, None, None);
+    let id = v.id.clone();
+    assert!(rest_text(&c).ends_with(&format!("({id} not at rest in either run, not compared)")), "{}", rest_text(&c));
+}

@@ -90,11 +90,10 @@ pub fn render(s: &Scenario, r: &SimResult) -> String {
     if let Some(c) = &r.step_check {
         let _ = writeln!(
             o,
-            "time-step check at {} ms: delta-V within {:.2} km/h, rest positions within {:.2} m and {:.1} deg ({})",
+            "time-step check at {} ms: delta-V within {:.2} km/h, {} ({})",
             c.time_step_ms,
             c.max_delta_v_change_kmh,
-            c.max_rest_shift_m,
-            c.max_rest_heading_change_deg,
+            recontour_engine::stepcheck::rest_text(c),
             if c.within_limits { "converged" } else { "NOT converged, see the warning" }
         );
     }

@@ -95,6 +95,24 @@ pub fn warning(c: &StepCheck, base_step_ms: f64) -> Option<String> {
     ))
 }
 
+/// What the check says about the rest positions, in words for a summary: their largest shift, or
+/// that none could be compared, and which vehicles were left out because neither run has them at
+/// rest (without this a run with no vehicle at rest read "rest positions within 0.00 m").
+pub fn rest_text(c: &StepCheck) -> String {
+    let compared = c.vehicles.iter().filter(|v| v.rest_shift_m.is_some()).count();
+    let left_out: Vec<&str> =
+        c.vehicles.iter().filter(|v| v.rest.is_none() && v.rest_state_agrees).map(|v| v.id.as_str()).collect();
+    if compared == 0 {
+        return "rest positions not compared (no vehicle comes to rest in both runs)".into();
+    }
+    let mut t =
+        format!("rest positions within {:.2} m and {:.1} deg", c.max_rest_shift_m, c.max_rest_heading_change_deg);
+    if !left_out.is_empty() {
+        t.push_str(&format!(" ({} not at rest in either run, not compared)", left_out.join(", ")));
+    }
+    t
+}
+
 /// A warning for a run with tyres whose bodies stayed in contact longer than
 /// [`defaults::LONG_CONTACT_S`] in one episode, when no step check was run.
 pub fn long_contact_warning(impacts: &[ImpactSummary], road_friction: f64) -> Option<String> {

@@ -352,12 +352,11 @@ fn summary(l: &mut Layout, input: &ReportInput) {
     ));
     if let Some(c) = &r.step_check {
         l.para(&format!(
-            "Run again at half the time step ({} ms), delta-V changes by at most {} km/h and the rest positions by at most \
-             {} m and {}°: {} (see \"Time-step check\" under Results).",
+            "Run again at half the time step ({} ms), delta-V changes by at most {} km/h, {}: {} (see \"Time-step check\" \
+             under Results).",
             c.time_step_ms,
             f(c.max_delta_v_change_kmh, 2),
-            f(c.max_rest_shift_m, 2),
-            f(c.max_rest_heading_change_deg, 1),
+            recontour_engine::stepcheck::rest_text(c),
             if c.within_limits {
                 "within the limits of the check"
             } else {
