@@ -211,3 +211,35 @@ fn rest_positions_that_neither_run_has_are_said_not_compared() {
     let id = v.id.clone();
     assert!(rest_text(&c).ends_with(&format!("({id} not at rest in either run, not compared)")), "{}", rest_text(&c));
 }
+
+/// A car that moves more than half a wall's thickness per step can pass through it unseen (at
+/// 80 km/h and 5 ms, 0.11 m a step against a 0.1 m wall: delta-V 1.4 km/h instead of about 88):
+/// the run says so. The same wall at 0.5 ms is met (delta-V near the rigid barrier's
+/// `(1 + e) v`), and so is the default 1 m wall at 5 ms, neither with the warning.
+#[test]
+fn a_wall_thinner_than_two_steps_of_travel_is_warned_about() {
+    use recontour_engine::scenario::Obstacle;
+    let wall = |thickness: Option<f64>, dt_ms: f64| {
+        let body = box_body_exact("car", 1300.0, 4.3, 1.7, 4.0e4, 6.0e5, 0.1);
+        let mut s = scenario("thin wall", vec![placed("car", body, -2.2, 0.0, 0.0, 80.0)], dt_ms, 50, 0.0);
+        s.obstacles.push(Obstacle::Wall {
+            from_m: [0.0, -5.0],
+            to_m: [0.0, 5.0],
+            thickness_m: thickness,
+            friction: None,
+        });
+        run(&s)
+    };
+    let warned = |r: &recontour_engine::SimResult| {
+        r.diagnostics.warnings.iter().any(|w| w.contains("can pass through the obstacle"))
+    };
+    let thin = wall(Some(0.1), 5.0);
+    assert!(warned(&thin), "{:?}", thin.diagnostics.warnings);
+    let w = thin.diagnostics.warnings.iter().find(|w| w.contains("can pass through")).expect("warned");
+    assert!(w.contains("moves 0.11 m") && w.contains("0.10 m deep") && w.contains("below 2.3 ms"), "{w}");
+    for (r, what) in [(wall(Some(0.1), 0.5), "0.1 m at 0.5 ms"), (wall(None, 5.0), "1 m at 5 ms")] {
+        assert!(!warned(&r), "{what}: {:?}", r.diagnostics.warnings);
+        let dv = r.vehicles[0].delta_v_kmh;
+        assert!((dv - 88.0).abs() < 4.0, "{what}: delta-V {dv}");
+    }
+}

@@ -199,12 +199,16 @@ pub struct ObstacleModel {
     pub points: Vec<V2>,
     pub bbox: Aabb,
     pub friction: f64,
+    /// The shortest way through it (a wall's thickness, a pole's diameter): contact is found
+    /// by nodes inside it at the end of a step, so a node that moves more than half of this in
+    /// one step can cross it unseen.
+    pub depth_m: f64,
 }
 
 impl ObstacleModel {
-    pub fn new(points: Vec<V2>, friction: f64) -> ObstacleModel {
+    fn new(points: Vec<V2>, friction: f64, depth_m: f64) -> ObstacleModel {
         let bbox = Aabb::from_points(&points);
-        ObstacleModel { points, bbox, friction }
+        ObstacleModel { points, bbox, friction, depth_m }
     }
 
     /// A wall along `from → to` whose solid lies to the right of that direction.
@@ -212,7 +216,7 @@ impl ObstacleModel {
         let d = (to - from).normalize();
         let right = V2::new(d.y, -d.x);
         // from → from+right·t → to+right·t → to runs counter-clockwise around the solid.
-        ObstacleModel::new(vec![from, from + right * thickness, to + right * thickness, to], friction)
+        ObstacleModel::new(vec![from, from + right * thickness, to + right * thickness, to], friction, thickness)
     }
 
     pub fn pole(centre: V2, diameter: f64, friction: f64) -> ObstacleModel {
@@ -224,7 +228,7 @@ impl ObstacleModel {
                 centre + V2::new(a.cos(), a.sin()) * r
             })
             .collect();
-        ObstacleModel::new(pts, friction)
+        ObstacleModel::new(pts, friction, diameter)
     }
 }
 

@@ -140,6 +140,53 @@ fn coarse_step_warnings(vr: &[VehicleRun], s: &Scenario, dt: f64, obstacles: boo
     out
 }
 
+/// A warning, once per vehicle, when a vehicle near an obstacle moves more than half that
+/// obstacle's depth (wall thickness, pole diameter) in one step: contact is found from the nodes
+/// inside an obstacle at the end of a step, so such a step can carry a node through it unseen
+/// (a car at 80 km/h passed a 0.1 m wall at 5 ms with a delta-V of 1.4 km/h), and a node caught
+/// half-way is pushed out on the wrong side. The initial coarse-step warning cannot see this: it
+/// uses the start's speeds and a fixed 0.25 m.
+fn tunnelling_warning(
+    vr: &[VehicleRun],
+    models: &[VehicleModel],
+    obstacles: &[ObstacleModel],
+    h: f64,
+    warned: &mut [bool],
+) -> Option<String> {
+    for (i, (v, m)) in vr.iter().zip(models).enumerate() {
+        if warned[i] {
+            continue;
+        }
+        // The fastest node: the body's speed and its turning at the contour's radius.
+        let travel = (v.vel.norm() + v.omega.abs() * m.radius_m) * h;
+        let reach = m.radius_m + travel;
+        let near = |o: &&ObstacleModel| {
+            let nearest = V2::new(v.pos.x.clamp(o.bbox.min.x, o.bbox.max.x), v.pos.y.clamp(o.bbox.min.y, o.bbox.max.y));
+            (nearest - v.pos).norm() <= reach
+        };
+        if let Some(o) = obstacles
+            .iter()
+            .filter(near)
+            .filter(|o| travel > 0.5 * o.depth_m)
+            .min_by(|a, b| a.depth_m.total_cmp(&b.depth_m))
+        {
+            warned[i] = true;
+            return Some(format!(
+                "vehicle \"{}\" moves {:.2} m in one time step of {} ms next to an obstacle {:.2} m deep (a wall's \
+                 thickness_m, a pole's diameter_m): its contour can pass through the obstacle, or be caught in it, \
+                 between two steps; take a time_step_ms below {:.1} ms, or a thicker wall where its back does not \
+                 matter",
+                m.id,
+                travel,
+                h * 1000.0,
+                o.depth_m,
+                0.5 * o.depth_m / (travel / h) * 1000.0
+            ));
+        }
+    }
+    None
+}
+
 /// The first vehicle whose state is no longer finite. The scenario's limits keep every real case
 /// far from that, so this is the last guard that a result never carries NaN or infinities (which
 /// its JSON would write as `null`, and a stored run with them could not be read back).
@@ -1287,6 +1334,7 @@ fn run(
     let mut rest_in_contact = false;
     // The state before a step that may have to be repeated (kept for its buffers).
     let mut backup = st.clone();
+    let mut tunnel_warned = vec![false; nv];
     while st.t < setup.max_time - 0.5 * dt_min {
         let h = dt_next.min(setup.max_time - st.t).max(dt_min.min(setup.max_time - st.t));
         let saved = run.contact_possible(&st, h);
@@ -1312,6 +1360,9 @@ fn run(
             }
         }
         steps += 1;
+        if let Some(w) = tunnelling_warning(&st.vr, models, obstacles, h, &mut tunnel_warned) {
+            diag.warnings.push(format!("{w} (t = {:.3} s)", st.t));
+        }
         if let Some(i) = first_broken(&st.vr) {
             return Err(SimError::Input(vec![InputError::new(
                 format!("vehicles[{i}]"),
@@ -1603,7 +1654,9 @@ fn run(
     if ke0 > 0.0 && (residual / ke0).abs() > ENERGY_WARNING_REL {
         diag.warnings.push(format!(
             "the energy balance does not close: {:+.1} % of the initial kinetic energy is unaccounted for \
-             (typically high friction between interlocked contours); treat delta-V and Ed with care",
+             (seen with high friction between interlocked contours, with friction against a narrow or off-centre \
+             pole, and with a contour that passed into an obstacle between two steps; README, known limitations); \
+             treat delta-V and Ed with care",
             100.0 * residual / ke0
         ));
     }
