@@ -344,3 +344,36 @@ fn delta_v_changes_by_less_than_1_kmh_between_50_and_100_nodes_of_an_imported_ou
         assert!(a.vehicles[i].delta_v_kmh > 5.0, "a real impact");
     }
 }
+
+/// A drawing given its own make and model is another vehicle: it does not take the template's
+/// years or their source, and every value it does take from the template says so in its source.
+#[test]
+fn a_drawing_of_another_vehicle_does_not_take_the_templates_identity() {
+    let dir = std::env::var_os("RECONTOUR_DXF_FIXTURES")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("target/dxf-fixtures"));
+    let bytes = std::fs::read(dir.join("lwpolyline_R2018.dxf"))
+        .unwrap_or_else(|e| panic!("{}: {e} (scripts/test.sh makes the drawings)", dir.display()));
+    let imp = import(&bytes, "lwpolyline_R2018.dxf", &ImportOptions::default()).expect("imported");
+    let golf = lib().get("vw-golf-2012").expect("golf").vehicle.clone();
+    let info = DrawingInfo { file: "lwpolyline_R2018.dxf".into(), front: Front::PosX };
+    let data = VehicleData {
+        id: Some("drawn-car".into()),
+        make: Some("Drawn".into()),
+        model: Some("Car".into()),
+        ..Default::default()
+    };
+    let b = from_drawing::build(&imp, &info, Some(&golf), &data, "test").expect("built");
+    let v = &b.vehicle;
+    assert_eq!((v.make.as_str(), v.model.as_str(), v.years.as_str()), ("Drawn", "Car", "unknown"));
+    assert_eq!(v.sources["years"], "not given at import (test)");
+    assert!(b.notes.iter().any(|n| n.contains("years not given")), "{:?}", b.notes);
+    assert_eq!(v.mass_kg, golf.mass_kg);
+    assert!(v.sources["mass_kg"].starts_with("as the template vw-golf-2012 (Volkswagen"), "{}", v.sources["mass_kg"]);
+    assert!(v.sources["mass_kg"].ends_with(&golf.sources["mass_kg"]));
+    // Given only an id, it is the template's vehicle drawn again: its years and their source.
+    let data = VehicleData { id: Some("drawn-golf".into()), ..Default::default() };
+    let v = from_drawing::build(&imp, &info, Some(&golf), &data, "test").expect("built").vehicle;
+    assert_eq!(v.years, golf.years);
+    assert!(v.sources["years"].ends_with(&golf.sources["years"]));
+}

@@ -62,7 +62,21 @@ pub fn build(
 ) -> Result<Built, Vec<InputError>> {
     let mut errors = Vec::new();
     let mut notes = Vec::new();
-    let mut sources: BTreeMap<String, String> = template.map(|t| t.sources.clone()).unwrap_or_default();
+    // A template's make, model and years come together or not at all: a drawing given its own
+    // make or model is another vehicle, and the template's years (and their source) are not its.
+    let own_identity = data.make.is_some() || data.model.is_some();
+    // The template's sources stay with the values taken from it, saying where they were taken.
+    let mut sources: BTreeMap<String, String> = template
+        .map(|t| {
+            t.sources
+                .iter()
+                .filter(|(k, _)| !(own_identity && *k == "years"))
+                .map(|(k, src)| {
+                    (k.clone(), format!("as the template {} ({} {}, {}): {src}", t.id, t.make, t.model, t.years))
+                })
+                .collect()
+        })
+        .unwrap_or_default();
     let given = |key: &str, sources: &mut BTreeMap<String, String>| {
         let s = data
             .sources
@@ -93,7 +107,22 @@ pub fn build(
     let id = text(data.id.clone().or_else(|| template.map(|t| t.id.clone())), "id", &mut errors);
     let make = text(data.make.clone().or_else(|| template.map(|t| t.make.clone())), "make", &mut errors);
     let model = text(data.model.clone().or_else(|| template.map(|t| t.model.clone())), "model", &mut errors);
-    let years = text(data.years.clone().or_else(|| template.map(|t| t.years.clone())), "years", &mut errors);
+    let years = match (&data.years, template) {
+        (Some(y), _) => {
+            given("years", &mut sources);
+            y.clone()
+        }
+        (None, Some(t)) if !own_identity => t.years.clone(),
+        (None, Some(t)) => {
+            notes.push(format!(
+                "years not given: 'unknown' (the template's '{}' are those of the {} {})",
+                t.years, t.make, t.model
+            ));
+            sources.insert("years".into(), format!("not given at import ({tool})"));
+            "unknown".into()
+        }
+        (None, None) => text(None, "years", &mut errors),
+    };
     let class_name = text(data.class.clone().or_else(|| template.map(|t| t.class.clone())), "class", &mut errors);
     let class = class_name.parse::<VehicleClass>();
     if let (Err(m), false) = (&class, class_name.is_empty()) {
