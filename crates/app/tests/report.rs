@@ -143,6 +143,9 @@ async fn a_report_stands_up_to_the_readers_tools() {
         "brake 1.00",
         "RODM run",
         "a run warns beyond 5 %",
+        // The plans name their coordinates: the vehicle's own in the deformed contours.
+        "(vehicle frame: x forward, y left, metres)",
+        "(scene frame, metres)",
     ] {
         assert!(flat.contains(needle), "'{needle}' is not in the text:\n{flat}");
     }

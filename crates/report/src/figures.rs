@@ -49,9 +49,14 @@ fn frame(l: &mut Layout, a: [f32; 4]) {
     );
 }
 
-/// A plan (x right, y up) of `shapes` at one scale in both directions, with a scale bar and the
-/// legend in the box's top-left corner.
-pub fn plan(l: &mut Layout, a: [f32; 4], shapes: &[Shape], keys: &[Key]) {
+/// A text on a plan, at a point in metres (a vehicle's name at its centre of gravity).
+pub type Label = ([f64; 2], String, Color);
+
+/// A plan (x right, y up) of `shapes` at one scale in both directions, with a coordinate grid
+/// labelled in metres (so the positions in the tables can be found on it; the axes through the
+/// origin drawn darker), a scale bar, `labels` and the legend in the box's top-left corner.
+/// `frame` names the coordinates: the scene's, or a vehicle's.
+pub fn plan(l: &mut Layout, a: [f32; 4], shapes: &[Shape], keys: &[Key], labels: &[Label], frame_name: &str) {
     frame(l, a);
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for p in shapes.iter().flat_map(|s| &s.points) {
@@ -64,25 +69,58 @@ pub fn plan(l: &mut Layout, a: [f32; 4], shapes: &[Shape], keys: &[Key]) {
         return;
     }
     let legend_h = 12.0 * keys.len() as f32 + 8.0;
-    let pad = 14.0f32;
-    let (bw, bh) = (a[2] - 2.0 * pad, a[3] - 2.0 * pad - legend_h);
+    // Room on the left and below for the grid's numbers.
+    let (pad, pad_left, pad_below) = (14.0f32, 26.0f32, 26.0f32);
+    let (bw, bh) = (a[2] - pad - pad_left, a[3] - pad - pad_below - legend_h);
     let (dx, dy) = ((hi[0] - lo[0]).max(0.5), (hi[1] - lo[1]).max(0.5));
     let s = (f64::from(bw) / dx).min(f64::from(bh) / dy);
     let (cx, cy) = (0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]));
-    let (ox, oy) = (a[0] + a[2] / 2.0, a[1] + pad + bh / 2.0);
+    let (ox, oy) = (a[0] + pad_left + bw / 2.0, a[1] + pad_below + bh / 2.0);
     let map = |p: &[f64; 2]| pt(ox + ((p[0] - cx) * s) as f32, oy + ((p[1] - cy) * s) as f32);
+    // The grid over the drawing area, one spacing for both axes.
+    let (hx, hy) = (f64::from(bw) / 2.0 / s, f64::from(bh) / 2.0 / s);
+    let (x0, x1, y0, y1) = (cx - hx, cx + hx, cy - hy, cy + hy);
+    let t = tick((x1 - x0).max(y1 - y0), false);
+    let (light, axis) = (rgb(0.88, 0.88, 0.88), rgb(0.6, 0.6, 0.6));
+    let mut x = (x0 / t).ceil() * t;
+    while x <= x1 + 1e-9 {
+        let at_zero = x.abs() < 1e-9 * t.max(1.0);
+        let (c, w) = if at_zero { (&axis, 0.5) } else { (&light, 0.3) };
+        stroke(l, vec![map(&[x, y0]), map(&[x, y1])], false, c, w, false);
+        let label = num(x);
+        let lw = l.width(&label, 6.0, false);
+        let px = ox + ((x - cx) * s) as f32;
+        l.text_at(px - lw / 2.0, a[1] + pad_below - 9.0, 6.0, false, rgb(0.35, 0.35, 0.35), &label);
+        x += t;
+    }
+    let mut y = (y0 / t).ceil() * t;
+    while y <= y1 + 1e-9 {
+        let at_zero = y.abs() < 1e-9 * t.max(1.0);
+        let (c, w) = if at_zero { (&axis, 0.5) } else { (&light, 0.3) };
+        stroke(l, vec![map(&[x0, y]), map(&[x1, y])], false, c, w, false);
+        let label = num(y);
+        let lw = l.width(&label, 6.0, false);
+        let py = oy + ((y - cy) * s) as f32;
+        l.text_at(a[0] + pad_left - 3.0 - lw, py - 2.0, 6.0, false, rgb(0.35, 0.35, 0.35), &label);
+        y += t;
+    }
     for sh in shapes {
         stroke(l, sh.points.iter().map(map).collect(), sh.closed, &sh.color, sh.width, sh.dash);
+    }
+    for (p, text, c) in labels {
+        let q = map(p);
+        let w = l.width(text, 7.0, true);
+        l.text_at(q.p.x.0 - w / 2.0, q.p.y.0 - 2.5, 7.0, true, c.clone(), text);
     }
     // Scale bar: the largest of 0.5, 1, 2, 5, 10, 20, 50 m that fits in a fifth of the box.
     let len_m =
         [0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0].into_iter().rfind(|m| m * s <= f64::from(a[2]) / 5.0).unwrap_or(0.5);
-    let (x0, y0) = (a[0] + a[2] - pad - (len_m * s) as f32, a[1] + 8.0);
+    let (x0, y0) = (a[0] + a[2] - pad - (len_m * s) as f32, a[1] + 5.0);
     stroke(l, vec![pt(x0, y0), pt(x0 + (len_m * s) as f32, y0)], false, &rgb(0.0, 0.0, 0.0), 1.5, false);
     let label = format!("{len_m} m");
     let w = l.width(&label, 7.0, false);
     l.text_at(x0 + (len_m * s) as f32 / 2.0 - w / 2.0, y0 + 3.0, 7.0, false, rgb(0.0, 0.0, 0.0), &label);
-    l.text_at(a[0] + 6.0, a[1] + 6.0, 7.0, false, rgb(0.3, 0.3, 0.3), "x →  y ↑  (scene frame, metres)");
+    l.text_at(a[0] + 6.0, a[1] + 4.0, 7.0, false, rgb(0.3, 0.3, 0.3), &format!("x →  y ↑  ({frame_name}, metres)"));
     legend(l, a, keys);
 }
 

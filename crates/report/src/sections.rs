@@ -6,7 +6,7 @@ use recontour_engine::result::{History, VehicleResult};
 use recontour_engine::scenario::{VehicleDef, ZoneStiffness};
 
 use crate::ReportInput;
-use crate::figures::{Key, Shape, color, plan, plot};
+use crate::figures::{Key, Label, Shape, color, plan, plot};
 use crate::layout::{Align, Col, Layout, MARGIN, TocEntry, rgb, text_ops};
 
 /// `v` with `d` decimals as every number of the report is printed ([`recontour_uncertainty::stats::fixed`]).
@@ -690,8 +690,10 @@ fn figures(l: &mut Layout, input: &ReportInput) {
     let max = r.impact.as_ref().map(|i| i.max_intrusion_s);
     let mut keys: Vec<Key> = Vec::new();
     let mut shapes = Vec::new();
+    let mut labels: Vec<Label> = Vec::new();
     for (i, v) in r.vehicles.iter().enumerate() {
         let (x, y, h) = pose(input, i, start);
+        labels.push(([x, y], v.id.clone(), color(i)));
         shapes.push(Shape {
             points: place(&v.contour_undeformed_m, x, y, h),
             closed: true,
@@ -715,7 +717,7 @@ fn figures(l: &mut Layout, input: &ReportInput) {
     l.figure(
         cw * 0.5,
         "Figure 1. The vehicles at first contact (true to scale) and where the simulation started.",
-        |l, a| plan(l, a, &shapes, &keys),
+        |l, a| plan(l, a, &shapes, &keys, &labels, "scene frame"),
     );
 
     let mut shapes = Vec::new();
@@ -742,12 +744,13 @@ fn figures(l: &mut Layout, input: &ReportInput) {
     l.ensure(cw * 0.45 + 60.0);
     l.heading(2, "Maximum intrusion");
     l.figure(cw * 0.45, &format!("Figure 2. The contours at maximum intrusion ({} s).", opt(max, 3)), |l, a| {
-        plan(l, a, &shapes, &keys)
+        plan(l, a, &shapes, &keys, &[], "scene frame")
     });
 
     if r.vehicles.iter().any(|v| v.rest.is_some()) {
         let mut shapes = Vec::new();
         let mut keys: Vec<Key> = Vec::new();
+        let mut labels: Vec<Label> = Vec::new();
         for (i, v) in r.vehicles.iter().enumerate() {
             if let Some(h) = &r.history {
                 let hv = &h.vehicles[i];
@@ -768,22 +771,25 @@ fn figures(l: &mut Layout, input: &ReportInput) {
                     dash: false,
                 });
             }
+            if let Some(p) = &v.rest {
+                labels.push(([p.x_m, p.y_m], v.id.clone(), color(i)));
+            }
+            keys.push((color(i), false, format!("{}: computed rest and path of the centre of gravity", v.id)));
             if let Some(m) = input.scenario.vehicles[i].measured.as_ref().and_then(|m| m.rest.as_ref()) {
                 shapes.push(Shape {
                     points: place(&v.contour_undeformed_m, m.x_m, m.y_m, m.heading_deg),
                     closed: true,
-                    color: rgb(0.2, 0.2, 0.2),
+                    color: color(i),
                     width: 0.8,
                     dash: true,
                 });
+                keys.push((color(i), true, format!("{}: measured rest position", v.id)));
             }
-            keys.push((color(i), false, format!("{}: computed rest and path of the centre of gravity", v.id)));
         }
-        keys.push((rgb(0.2, 0.2, 0.2), true, "measured rest positions".into()));
         l.ensure(cw * 0.6 + 60.0);
         l.heading(2, "Rest positions, computed against measured");
         l.figure(cw * 0.6, "Figure 3. Computed rest positions (deformed contours) with the paths of the centres of gravity, and the measured rest positions.", |l, a| {
-            plan(l, a, &shapes, &keys)
+            plan(l, a, &shapes, &keys, &labels, "scene frame")
         });
     }
 
@@ -820,7 +826,7 @@ fn figures(l: &mut Layout, input: &ReportInput) {
                 v.id,
                 name_of(input, &v.id)
             ),
-            |l, a| plan(l, a, &shapes, &keys),
+            |l, a| plan(l, a, &shapes, &keys, &[], "vehicle frame: x forward, y left"),
         );
     }
 
@@ -906,7 +912,7 @@ fn figures(l: &mut Layout, input: &ReportInput) {
             l.figure(
                 cw * 0.45,
                 &format!("Figure 7.{}. {} at {} s, vehicle frame: {what}.", i + 1, v.id, f(c.t_s, 3)),
-                |l, a| plan(l, a, &shapes, &keys),
+                |l, a| plan(l, a, &shapes, &keys, &[], "vehicle frame: x forward, y left"),
             );
         }
     }

@@ -341,7 +341,7 @@ fn montecarlo(l: &mut Layout, uuid: &str, created: &str, r: &McResult, measured:
     if !shapes.is_empty() {
         let shown = r.samples.len().min(SCATTER_SAMPLES);
         l.figure(260.0, &format!("Rest positions of the vehicles' centres of gravity in {shown} runs."), |l, a| {
-            plan(l, a, &shapes, &keys)
+            plan(l, a, &shapes, &keys, &[], "scene frame")
         });
     }
 }
