@@ -82,27 +82,24 @@ pub fn plan(l: &mut Layout, a: [f32; 4], shapes: &[Shape], keys: &[Key], labels:
     let (x0, x1, y0, y1) = (cx - hx, cx + hx, cy - hy, cy + hy);
     let t = tick((x1 - x0).max(y1 - y0), false);
     let (light, axis) = (rgb(0.88, 0.88, 0.88), rgb(0.6, 0.6, 0.6));
-    let mut x = (x0 / t).ceil() * t;
-    while x <= x1 + 1e-9 {
-        let at_zero = x.abs() < 1e-9 * t.max(1.0);
-        let (c, w) = if at_zero { (&axis, 0.5) } else { (&light, 0.3) };
-        stroke(l, vec![map(&[x, y0]), map(&[x, y1])], false, c, w, false);
-        let label = num(x);
-        let lw = l.width(&label, 6.0, false);
-        let px = ox + ((x - cx) * s) as f32;
-        l.text_at(px - lw / 2.0, a[1] + pad_below - 9.0, 6.0, false, rgb(0.35, 0.35, 0.35), &label);
-        x += t;
-    }
-    let mut y = (y0 / t).ceil() * t;
-    while y <= y1 + 1e-9 {
-        let at_zero = y.abs() < 1e-9 * t.max(1.0);
-        let (c, w) = if at_zero { (&axis, 0.5) } else { (&light, 0.3) };
-        stroke(l, vec![map(&[x0, y]), map(&[x1, y])], false, c, w, false);
-        let label = num(y);
-        let lw = l.width(&label, 6.0, false);
-        let py = oy + ((y - cy) * s) as f32;
-        l.text_at(a[0] + pad_left - 3.0 - lw, py - 2.0, 6.0, false, rgb(0.35, 0.35, 0.35), &label);
-        y += t;
+    let grey = rgb(0.35, 0.35, 0.35);
+    for (along_x, lo_m, hi_m) in [(true, x0, x1), (false, y0, y1)] {
+        let mut v = (lo_m / t).ceil() * t;
+        while v <= hi_m + 1e-9 {
+            let (c, w) = if v.abs() < 1e-9 * t.max(1.0) { (&axis, 0.5) } else { (&light, 0.3) };
+            let (p, q) = if along_x { ([v, y0], [v, y1]) } else { ([x0, v], [x1, v]) };
+            stroke(l, vec![map(&p), map(&q)], false, c, w, false);
+            let label = num(v);
+            let lw = l.width(&label, 6.0, false);
+            if along_x {
+                let px = ox + ((v - cx) * s) as f32;
+                l.text_at(px - lw / 2.0, a[1] + pad_below - 9.0, 6.0, false, grey.clone(), &label);
+            } else {
+                let py = oy + ((v - cy) * s) as f32;
+                l.text_at(a[0] + pad_left - 3.0 - lw, py - 2.0, 6.0, false, grey.clone(), &label);
+            }
+            v += t;
+        }
     }
     for sh in shapes {
         stroke(l, sh.points.iter().map(map).collect(), sh.closed, &sh.color, sh.width, sh.dash);
