@@ -146,8 +146,24 @@ async fn a_report_stands_up_to_the_readers_tools() {
         // The plans name their coordinates: the vehicle's own in the deformed contours.
         "(vehicle frame: x forward, y left, metres)",
         "(scene frame, metres)",
+        // The method's source and what was and was not checked for this run.
+        "the reduced-order dynamic model of the paper \"Vehicle accident reconstruction by a reduced order impact model\"",
+        "for this run the time step was not checked by a second run",
+        "is the default of its vehicle class",
+        "Place and date: ",
+        "Expert: Dr. Jörg Müller, öbuv Sachverständiger.",
     ] {
         assert!(flat.contains(needle), "'{needle}' is not in the text:\n{flat}");
+    }
+    // The cover's draft notice names what the case's facts lack, and only that.
+    let f = &d.case.fields;
+    assert!(f.expert.is_some());
+    for (what, gone) in
+        [("the accident date", f.accident_date.is_none()), ("the accident place", f.accident_place.is_none())]
+    {
+        let draft = flat.split("DRAFT:").nth(1).and_then(|t| t.split('.').next()).unwrap_or("");
+        assert_eq!(draft.contains(what), gone, "{what}: '{draft}'");
+        assert!(!draft.contains("the expert"), "'{draft}'");
     }
     let pages: usize = info
         .lines()
@@ -498,7 +514,14 @@ async fn a_report_prints_the_overrides_as_simulated() {
         .find(|l| l.split_whitespace().take(2).eq(["fiorino", "front"]))
         .expect("the Fiorino's front zone row");
     assert!(front.split_whitespace().any(|w| w == "1234.0"), "not the overridden B: {front}");
-    for needle in ["mass 1480 kg (library 1255 kg)", "stiffness of the front zone(s)", "2050 (given in the"] {
+    // The demo case names no expert: the cover says the report is a draft.
+    assert!(store.case(demo::DEMO_CASE).await.expect("case").fields.expert.is_none());
+    for needle in [
+        "mass 1480 kg (library 1255 kg)",
+        "stiffness of the front zone(s)",
+        "2050 (given in the",
+        "DRAFT: the case does not name the expert",
+    ] {
         assert!(flat.contains(needle), "'{needle}' is not in the report:\n{flat}");
     }
 }

@@ -74,6 +74,26 @@ pub fn cover(l: &mut Layout, input: &ReportInput) {
         }
         y -= 4.0;
     }
+    // A report built before the case's facts are complete says so where it cannot be missed.
+    let missing: Vec<&str> = [
+        ("the expert", c.fields.expert.is_none()),
+        ("the accident date", c.fields.accident_date.is_none()),
+        ("the accident place", c.fields.accident_place.is_none()),
+    ]
+    .into_iter()
+    .filter_map(|(what, gone)| gone.then_some(what))
+    .collect();
+    if !missing.is_empty() {
+        y -= 6.0;
+        let text = format!(
+            "DRAFT: the case does not name {}. Complete the case's facts before this report is issued.",
+            missing.join(", ")
+        );
+        for line in l.wrap(&text, 10.0, true, l.content_width()) {
+            l.text_at(MARGIN, y, 10.0, true, rgb(0.7, 0.1, 0.1), &line);
+            y -= 14.0;
+        }
+    }
     y -= 20.0;
     let note = "This report was produced with Recontour, open-source software implementing the reduced-order impact \
                 model (RODM). The scenario and the result it reports are attached to this PDF file; `recontour verify` \
@@ -280,7 +300,24 @@ pub fn content(l: &mut Layout, input: &ReportInput, images: &[XObjectId]) {
     figures(l, input);
     pictures(l, input, images);
     crate::studies::section(l, &input.studies);
+    signature(l, input);
     appendix(l, input);
+}
+
+/// Where the expert signs: the software writes no declaration in the expert's name, only the
+/// block a signed report needs, with the name and qualification the case gives.
+fn signature(l: &mut Layout, input: &ReportInput) {
+    let c = &input.detail.case;
+    l.ensure(150.0);
+    l.heading(1, "Signature");
+    let who = match (&c.fields.expert, &input.options.qualification) {
+        (Some(e), Some(q)) => format!("{e}, {q}"),
+        (Some(e), None) => e.clone(),
+        (None, Some(q)) => q.clone(),
+        (None, None) => "(no expert is named in the case)".into(),
+    };
+    l.para(&format!("Report {} of case {}, on run {}. Expert: {who}.", input.report_id, c.case_number, input.run.uuid));
+    l.para("Place and date: ______________________________        Signature: ______________________________");
 }
 
 fn summary(l: &mut Layout, input: &ReportInput) {
@@ -643,18 +680,50 @@ fn method(l: &mut Layout, input: &ReportInput) {
          with a friction cone between them, and the bodies move under these forces and the tyre forces (friction \
          circle per wheel, static loads) until they separate and come to rest.",
     );
+    l.para(
+        "The model is the reduced-order dynamic model of the paper \"Vehicle accident reconstruction by a reduced order \
+         impact model\", validated there against staged crashes. The engine is checked in its test suite against \
+         closed-form impacts (collinear central impacts: delta-V within 1 %, crush within 3 %, contact duration within \
+         5 %; a rigid barrier with Campbell's law: crush within 3 %; a sliding impact's force on the friction cone \
+         within 0.5°), against conservation of momentum (to 1e-9) and against the paper's staged cases.",
+    );
+    let convergence = match &input.result.step_check {
+        Some(c) => format!(
+            "for this run the time step was checked by a second run at {} ms (see \"Time-step check\" under Results)",
+            c.time_step_ms
+        ),
+        None => "for this run the time step was not checked by a second run (the scenario's solver.step_check)".into(),
+    };
     l.para(&format!(
         "Assumptions and limits: motion in the plane only (no pitch, roll or vertical crush); the stiffness is that of \
          the data sources listed in section 3, uniform over each zone; tyres carry static loads (no load transfer); \
          frictions are constant (road {}, between vehicles {}). The time step ({} ms) and the number of nodes ({} per \
-         vehicle) are echoed in the result with every other default, and the convergence of delta-V with both is \
-         checked in the software's test suite. The results depend on the inputs of section 4, which are the expert's \
-         choices and are not themselves verified by the model.",
+         vehicle) are echoed in the result with every other default. The test suite checks that delta-V converges \
+         with both on an example; {convergence}, and the number of nodes was not varied for it. The results depend on \
+         the inputs of section 4, which are the expert's choices and are not themselves verified by the model.",
         f(st.road_friction, 2),
         f(st.vehicle_friction, 2),
         f(st.time_step_ms, 2),
         st.nodes_per_vehicle
     ));
+    let class_default: Vec<&str> = input
+        .scenario
+        .vehicles
+        .iter()
+        .filter(|v| {
+            v.vehicle.as_ref().and_then(|d| d.sources.get("stiffness")).is_some_and(|s| s.starts_with("class default"))
+        })
+        .map(|v| v.id.as_str())
+        .collect();
+    if !class_default.is_empty() {
+        l.para(&format!(
+            "The stiffness of {} is the default of its vehicle class (section 3.1), not data of the model (front from barrier \
+             tests of other vehicles of the class, rear taken equal to front). Crush and deformation energy scale with it; \
+             where the crush of a vehicle was measured, compare it with the computed one, or vary the stiffness in a \
+             Monte Carlo study.",
+            class_default.join(", ")
+        ));
+    }
 }
 
 /// The step of `h` nearest to time `t`.
