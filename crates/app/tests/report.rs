@@ -151,6 +151,8 @@ async fn a_report_stands_up_to_the_readers_tools() {
         "for this run the time step was not checked by a second run",
         "is the default of its vehicle class",
         "Place and date: ",
+        // The sources name the values as a reader does, not by their file keys.
+        "cg to front axle (m)",
         "Expert: Dr. Jörg Müller, öbuv Sachverständiger.",
     ] {
         assert!(flat.contains(needle), "'{needle}' is not in the text:\n{flat}");
@@ -519,7 +521,8 @@ async fn a_report_prints_the_overrides_as_simulated() {
     for needle in [
         "mass 1480 kg (library 1255 kg)",
         "stiffness of the front zone(s)",
-        "2050 (given in the",
+        "2050 (library,",
+        "the library's, given for its 1255 kg and not scaled to the case's 1480 kg",
         "DRAFT: the case does not name the expert",
     ] {
         assert!(flat.contains(needle), "'{needle}' is not in the report:\n{flat}");

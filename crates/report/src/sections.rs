@@ -481,22 +481,34 @@ fn vehicles(l: &mut Layout, input: &ReportInput) {
         // The values as simulated: the library's with the case's overrides, which the sources
         // table names with the library's values they replace.
         let d = &over.map_or_else(|| lib.clone(), |o| lib.with_overrides(o));
-        let mut inertia_source = s.map(|s| s.yaw_inertia_source.clone());
+        // The inertia's cell says in a word where it came from; a longer account goes to the
+        // sources table (the engine's estimate, or a library value kept with another mass).
+        let estimated = s.is_some_and(|s| s.yaw_inertia_source.starts_with("estimated"));
+        let mut inertia_tag = if estimated { "estimated".to_string() } else { "given".to_string() };
+        if estimated && let Some(s) = s {
+            sources.push(vec![v.id.clone(), "yaw inertia (as run)".into(), s.yaw_inertia_source.clone()]);
+        }
         if let Some(o) = over {
             let mut changed = Vec::new();
             if let Some(m) = o.mass_kg {
                 changed.push(format!("mass {} kg (library {} kg)", f(m, 0), f(lib.mass_kg, 0)));
                 if o.yaw_inertia_kgm2.is_none() && lib.yaw_inertia_kgm2.is_some() {
-                    inertia_source = Some(format!(
-                        "given in the library for its {} kg, not scaled to the case's mass",
-                        f(lib.mass_kg, 0)
-                    ));
+                    inertia_tag = format!("library, for {} kg", f(lib.mass_kg, 0));
+                    sources.push(vec![
+                        v.id.clone(),
+                        "yaw inertia (as run)".into(),
+                        format!(
+                            "the library's, given for its {} kg and not scaled to the case's {} kg",
+                            f(lib.mass_kg, 0),
+                            f(m, 0)
+                        ),
+                    ]);
                 }
             }
             if let Some(j) = o.yaw_inertia_kgm2 {
                 let was = lib.yaw_inertia_kgm2.map_or("estimated".into(), |j| format!("{} kg m²", f(j, 0)));
                 changed.push(format!("yaw inertia {} kg m² (library {was})", f(j, 0)));
-                inertia_source = Some("case override".into());
+                inertia_tag = "case override".into();
             }
             if let Some(a) = o.cg_to_front_axle_m {
                 changed.push(format!("CG–front axle {} m (library {} m)", f(a, 2), f(lib.cg_to_front_axle_m, 2)));
@@ -522,8 +534,7 @@ fn vehicles(l: &mut Layout, input: &ReportInput) {
             v.id.clone(),
             format!("{} {} ({}), {}", d.make, d.model, d.years, d.class),
             s.map_or_else(|| f(d.mass_kg, 0), |s| f(s.mass_kg, 0)),
-            s.zip(inertia_source)
-                .map_or_else(|| "—".into(), |(s, src)| format!("{} ({src})", f(s.yaw_inertia_kgm2, 0))),
+            s.map_or_else(|| "—".into(), |s| format!("{} ({inertia_tag})", f(s.yaw_inertia_kgm2, 0))),
             format!("{} × {}", f(d.length_m, 2), f(d.width_m, 2)),
             f(d.wheelbase_m, 2),
             format!("{} / {}", f(d.track_front_m, 2), f(d.track_rear_m, 2)),
@@ -534,30 +545,30 @@ fn vehicles(l: &mut Layout, input: &ReportInput) {
         stiff.push(zone_row(&v.id, "rear", &d.stiffness.rear, &src));
         stiff.push(zone_row(&v.id, "side", &d.stiffness.side, &src));
         for (k, text) in &d.sources {
-            sources.push(vec![v.id.clone(), k.clone(), text.clone()]);
+            sources.push(vec![v.id.clone(), readable_key(k), text.clone()]);
         }
     }
     l.table(
         &[
-            col("Id", 1.0, Align::Left),
-            col("Vehicle", 2.3, Align::Left),
+            col("Id", 0.9, Align::Left),
+            col("Vehicle", 1.9, Align::Left),
             col("Mass (kg)", 0.9, Align::Right),
-            col("Yaw inertia (kg m²)", 1.9, Align::Right),
-            col("L × W (m)", 1.1, Align::Right),
-            col("Wheelbase (m)", 1.0, Align::Right),
-            col("Track f/r (m)", 1.1, Align::Right),
-            col("CG–front axle (m)", 1.0, Align::Right),
+            col("Yaw inertia (kg m²)", 1.5, Align::Right),
+            col("L × W (m)", 1.4, Align::Right),
+            col("Wheelbase (m)", 1.4, Align::Right),
+            col("Track f/r (m)", 1.2, Align::Right),
+            col("CG–front axle (m)", 1.2, Align::Right),
         ],
         &rows,
     );
     l.heading(2, "Stiffness");
     l.table(
         &[
-            col("Id", 0.7, Align::Left),
+            col("Id", 0.9, Align::Left),
             col("Zone", 0.8, Align::Left),
             col("A (kN/m)", 1.0, Align::Right),
             col("B (kN/m²)", 1.0, Align::Right),
-            col("Restitution", 1.0, Align::Right),
+            col("Restitution", 1.2, Align::Right),
             col("Law", 1.0, Align::Left),
             col("Source", 3.5, Align::Left),
         ],
@@ -653,8 +664,8 @@ fn inputs(l: &mut Layout, input: &ReportInput) {
         .collect();
     l.table(
         &[
-            col("Id", 0.6, Align::Left),
-            col("Position x, y (m), heading", 1.8, Align::Left),
+            col("Id", 0.8, Align::Left),
+            col("Position x, y (m), heading", 1.6, Align::Left),
             col("Speed (km/h)", 0.9, Align::Right),
             col("Direction (deg)", 0.9, Align::Right),
             col("Yaw rate (deg/s)", 0.9, Align::Right),
@@ -1120,4 +1131,11 @@ pub(crate) fn to_the_second(t: &str) -> String {
         (Some(d), Some(s)) if t.as_bytes().get(10) == Some(&b'T') => format!("{d} {s}"),
         _ => t.to_string(),
     }
+}
+
+/// A vehicle file's key as a reader names it: `cg_to_front_axle_m` as `cg to front axle (m)`.
+fn readable_key(key: &str) -> String {
+    let (stem, unit) = recontour_uncertainty::split_unit(key);
+    let name = stem.replace('_', " ");
+    if unit.is_empty() { name } else { format!("{name} ({unit})") }
 }

@@ -38,26 +38,32 @@ pub enum StudyError {
 
 pub type Result<T> = std::result::Result<T, StudyError>;
 
+/// Unit suffixes of the formats' keys, longer first (`_n_per_m` also ends in `_m`).
+const UNITS: [(&str, &str); 11] = [
+    ("_n_per_m2", "N/m²"),
+    ("_n_per_m", "N/m"),
+    ("_kgm2", "kg·m²"),
+    ("_kmh", "km/h"),
+    ("_degs", "deg/s"),
+    ("_deg", "deg"),
+    ("_mps2", "m/s²"),
+    ("_kg", "kg"),
+    ("_ms", "ms"),
+    ("_m", "m"),
+    ("_s", "s"),
+];
+
 /// The unit of the scenario value a JSON Pointer addresses, read from its key: the formats name
 /// every unit in the key (`speed_kmh`, `b_n_per_m2`), so no table of "supported" inputs is
 /// needed; `""` for a pure number (a friction, a brake fraction, a restitution).
 pub fn unit_of(path: &str) -> &'static str {
-    // Longer suffixes first: `_n_per_m` also ends in `_m`.
-    const UNITS: [(&str, &str); 11] = [
-        ("_n_per_m2", "N/m²"),
-        ("_n_per_m", "N/m"),
-        ("_kgm2", "kg·m²"),
-        ("_kmh", "km/h"),
-        ("_degs", "deg/s"),
-        ("_deg", "deg"),
-        ("_mps2", "m/s²"),
-        ("_kg", "kg"),
-        ("_ms", "ms"),
-        ("_m", "m"),
-        ("_s", "s"),
-    ];
-    let key = path.rsplit('/').next().unwrap_or(path);
-    UNITS.iter().find(|(suffix, _)| key.ends_with(suffix)).map_or("", |(_, unit)| unit)
+    split_unit(path.rsplit('/').next().unwrap_or(path)).1
+}
+
+/// A key without its unit suffix, and the unit: `("cg_to_front_axle", "m")`; `(key, "")` for a
+/// key that names none.
+pub fn split_unit(key: &str) -> (&str, &'static str) {
+    UNITS.iter().find_map(|(suffix, unit)| key.strip_suffix(suffix).map(|stem| (stem, *unit))).unwrap_or((key, ""))
 }
 
 /// A varied input's or unknown's label with its unit, `speed of A (km/h)`, as tables print it.
@@ -247,6 +253,9 @@ mod unit_tests {
         ] {
             assert_eq!(unit_of(path), unit, "{path}");
         }
+        assert_eq!(super::split_unit("b_n_per_m2"), ("b", "N/m²"));
+        assert_eq!(super::split_unit("cg_to_front_axle_m"), ("cg_to_front_axle", "m"));
+        assert_eq!(super::split_unit("restitution"), ("restitution", ""));
         assert_eq!(with_unit("speed of A", "/vehicles/0/velocity/speed_kmh"), "speed of A (km/h)");
         assert_eq!(with_unit("road friction", "/environment/road_friction"), "road friction");
     }
