@@ -52,7 +52,7 @@ use crate::defaults;
 use crate::equilibrium::{Springs, Workspace, spring_potential};
 use crate::error::{InputError, SimError};
 use crate::forces::{self, Entry, VehicleSolve};
-use crate::geometry::{Aabb, OrientedBox, V2, cross, perp, rotate};
+use crate::geometry::{Aabb, OrientedBox, V2, cross, nearest_edge, perp, rotate};
 use crate::kinematics;
 use crate::law::Branch;
 use crate::law::{self, SpringBranches, SpringHistory};
@@ -140,8 +140,8 @@ fn coarse_step_warnings(vr: &[VehicleRun], s: &Scenario, dt: f64, obstacles: boo
     out
 }
 
-/// A warning, once per vehicle, when a vehicle near an obstacle moves more than half that
-/// obstacle's depth (wall thickness, pole diameter) in one step: contact is found from the nodes
+/// A warning, once per vehicle, when a vehicle within a step's reach of an obstacle closes on it
+/// by more than half its depth (wall thickness, pole diameter) in one step: contact is found from the nodes
 /// inside an obstacle at the end of a step, so such a step can carry a node through it unseen
 /// (a car at 80 km/h passed a 0.1 m wall at 5 ms with a delta-V of 1.4 km/h), and a node caught
 /// half-way is pushed out on the wrong side. The initial coarse-step warning cannot see this: it
@@ -149,6 +149,7 @@ fn coarse_step_warnings(vr: &[VehicleRun], s: &Scenario, dt: f64, obstacles: boo
 fn tunnelling_warning(
     vr: &[VehicleRun],
     models: &[VehicleModel],
+    ids: &[&str],
     obstacles: &[ObstacleModel],
     h: f64,
     warned: &mut [bool],
@@ -157,30 +158,34 @@ fn tunnelling_warning(
         if warned[i] {
             continue;
         }
-        // The fastest node: the body's speed and its turning at the contour's radius.
-        let travel = (v.vel.norm() + v.omega.abs() * m.radius_m) * h;
-        let reach = m.radius_m + travel;
-        let near = |o: &&ObstacleModel| {
-            let nearest = V2::new(v.pos.x.clamp(o.bbox.min.x, o.bbox.max.x), v.pos.y.clamp(o.bbox.min.y, o.bbox.max.y));
-            (nearest - v.pos).norm() <= reach
+        // Per obstacle: how fast the contour closes on it (the CG's speed towards the obstacle's
+        // nearest point, and the turning at the contour's radius), and whether it can reach it
+        // within the step. A car driving away from a wall, or along it, is not warned about.
+        let closing = |o: &ObstacleModel| -> Option<f64> {
+            let n = o.points.len();
+            let (k, dist) = nearest_edge(v.pos, &o.points);
+            let (a, e) = (o.points[k], o.points[(k + 1) % n] - o.points[k]);
+            let q = a + e * ((v.pos - a).dot(&e) / e.norm_squared().max(1e-300)).clamp(0.0, 1.0);
+            let towards = if dist > 0.0 { v.vel.dot(&((q - v.pos) / dist)).max(0.0) } else { v.vel.norm() };
+            let speed = towards + v.omega.abs() * m.radius_m;
+            (dist <= m.radius_m + speed * h && speed * h > 0.5 * o.depth_m).then_some(speed)
         };
-        if let Some(o) = obstacles
+        if let Some((o, speed)) = obstacles
             .iter()
-            .filter(near)
-            .filter(|o| travel > 0.5 * o.depth_m)
-            .min_by(|a, b| a.depth_m.total_cmp(&b.depth_m))
+            .filter_map(|o| closing(o).map(|c| (o, c)))
+            .min_by(|a, b| a.0.depth_m.total_cmp(&b.0.depth_m))
         {
             warned[i] = true;
             return Some(format!(
-                "vehicle \"{}\" moves {:.2} m in one time step of {} ms next to an obstacle {:.2} m deep (a wall's \
-                 thickness_m, a pole's diameter_m): its contour can pass through the obstacle, or be caught in it, \
+                "vehicle \"{}\" closes {:.2} m on an obstacle {:.2} m deep (a wall's thickness_m, a pole's \
+                 diameter_m) in one time step of {} ms: its contour can pass through the obstacle, or be caught in it, \
                  between two steps; take a time_step_ms below {:.1} ms, or a thicker wall where its back does not \
                  matter",
-                m.id,
-                travel,
-                h * 1000.0,
+                ids[i],
+                speed * h,
                 o.depth_m,
-                0.5 * o.depth_m / (travel / h) * 1000.0
+                h * 1000.0,
+                0.5 * o.depth_m / speed * 1000.0
             ));
         }
     }
@@ -1335,6 +1340,7 @@ fn run(
     // The state before a step that may have to be repeated (kept for its buffers).
     let mut backup = st.clone();
     let mut tunnel_warned = vec![false; nv];
+    let ids: Vec<&str> = s.vehicles.iter().map(|v| v.id.as_str()).collect();
     while st.t < setup.max_time - 0.5 * dt_min {
         let h = dt_next.min(setup.max_time - st.t).max(dt_min.min(setup.max_time - st.t));
         let saved = run.contact_possible(&st, h);
@@ -1360,7 +1366,7 @@ fn run(
             }
         }
         steps += 1;
-        if let Some(w) = tunnelling_warning(&st.vr, models, obstacles, h, &mut tunnel_warned) {
+        if let Some(w) = tunnelling_warning(&st.vr, models, &ids, obstacles, h, &mut tunnel_warned) {
             diag.warnings.push(format!("{w} (t = {:.3} s)", st.t));
         }
         if let Some(i) = first_broken(&st.vr) {
