@@ -371,6 +371,16 @@ fn a_drawing_of_another_vehicle_does_not_take_the_templates_identity() {
     assert_eq!(v.mass_kg, golf.mass_kg);
     assert!(v.sources["mass_kg"].starts_with("as the template vw-golf-2012 (Volkswagen"), "{}", v.sources["mass_kg"]);
     assert!(v.sources["mass_kg"].ends_with(&golf.sources["mass_kg"]));
+    // Given a make only, its model is unknown too, not the template's.
+    let data = VehicleData { id: Some("drawn-skoda".into()), make: Some("Skoda".into()), ..Default::default() };
+    let v = from_drawing::build(&imp, &info, Some(&golf), &data, "test").expect("built").vehicle;
+    assert_eq!((v.make.as_str(), v.model.as_str(), v.years.as_str()), ("Skoda", "unknown", "unknown"));
+    // The template's class-default stiffness is still known as such through the template prefix.
+    assert!(
+        recontour_vehicles::classes::is_class_default_source(&v.sources["stiffness"]),
+        "{}",
+        v.sources["stiffness"]
+    );
     // Given only an id, it is the template's vehicle drawn again: its years and their source.
     let data = VehicleData { id: Some("drawn-golf".into()), ..Default::default() };
     let v = from_drawing::build(&imp, &info, Some(&golf), &data, "test").expect("built").vehicle;

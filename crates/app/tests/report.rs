@@ -520,7 +520,8 @@ async fn a_report_prints_the_overrides_as_simulated() {
     assert!(store.case(demo::DEMO_CASE).await.expect("case").fields.expert.is_none());
     for needle in [
         "mass 1480 kg (library 1255 kg)",
-        "stiffness of the front zone(s)",
+        "stiffness of the front zone(s) (section 3.1)",
+        "case override of: class default",
         "2050 (library,",
         "the library's, given for its 1255 kg and not scaled to the case's 1480 kg",
         "DRAFT: the case does not name the expert",

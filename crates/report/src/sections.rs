@@ -524,7 +524,7 @@ fn vehicles(l: &mut Layout, input: &ReportInput) {
                 .into_iter()
                 .filter_map(|(z, on)| on.then_some(z))
                 .collect();
-                changed.push(format!("stiffness of the {} zone(s), as in the Stiffness table", zones.join(", ")));
+                changed.push(format!("stiffness of the {} zone(s) (section 3.1)", zones.join(", ")));
             }
             if !changed.is_empty() {
                 sources.push(vec![v.id.clone(), "case overrides".into(), changed.join("; ")]);
@@ -541,9 +541,21 @@ fn vehicles(l: &mut Layout, input: &ReportInput) {
             f(d.cg_to_front_axle_m, 2),
         ]);
         let src = d.sources.get("stiffness").cloned().unwrap_or_else(|| "—".into());
-        stiff.push(zone_row(&v.id, "front", &d.stiffness.front, &src));
-        stiff.push(zone_row(&v.id, "rear", &d.stiffness.rear, &src));
-        stiff.push(zone_row(&v.id, "side", &d.stiffness.side, &src));
+        // A zone the case overrode says so; wheel and corner zones are listed when the vehicle
+        // has its own (else they take the side's and the front's or rear's values).
+        let so = over.and_then(|o| o.stiffness.as_ref());
+        let zone_source = |overridden: bool| if overridden { format!("case override of: {src}") } else { src.clone() };
+        for (name, zone, overridden) in [
+            ("front", Some(&d.stiffness.front), so.is_some_and(|o| o.front.is_some())),
+            ("rear", Some(&d.stiffness.rear), so.is_some_and(|o| o.rear.is_some())),
+            ("side", Some(&d.stiffness.side), so.is_some_and(|o| o.side.is_some())),
+            ("wheel", d.stiffness.wheel.as_ref(), so.is_some_and(|o| o.wheel.is_some())),
+            ("corner", d.stiffness.corner.as_ref(), so.is_some_and(|o| o.corner.is_some())),
+        ] {
+            if let Some(z) = zone {
+                stiff.push(zone_row(&v.id, name, z, &zone_source(overridden)));
+            }
+        }
         for (k, text) in &d.sources {
             sources.push(vec![v.id.clone(), readable_key(k), text.clone()]);
         }
@@ -722,7 +734,17 @@ fn method(l: &mut Layout, input: &ReportInput) {
         .vehicles
         .iter()
         .filter(|v| {
-            v.vehicle.as_ref().and_then(|d| d.sources.get("stiffness")).is_some_and(|s| s.starts_with("class default"))
+            // A class default the case replaced in every main zone is no longer the vehicle's.
+            let replaced = v
+                .overrides
+                .as_ref()
+                .and_then(|o| o.stiffness.as_ref())
+                .is_some_and(|o| o.front.is_some() && o.rear.is_some() && o.side.is_some());
+            !replaced
+                && v.vehicle
+                    .as_ref()
+                    .and_then(|d| d.sources.get("stiffness"))
+                    .is_some_and(|s| recontour_vehicles::classes::is_class_default_source(s))
         })
         .map(|v| v.id.as_str())
         .collect();

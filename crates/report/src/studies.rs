@@ -102,8 +102,10 @@ pub fn summary(studies: &[ReportStudy]) -> String {
                         format!("{} {}{se}{unit}{bound}", u.label, f(u.value, d))
                     })
                     .collect();
+                let se =
+                    if r.unknowns.iter().any(|u| u.standard_error.is_some()) { " (± one standard error)" } else { "" };
                 items.push(format!(
-                    "the backward fit {} of {} gives {} (± one standard error){}",
+                    "the backward fit {} of {} gives {}{se}{}",
                     short(run_uuid),
                     to_the_second(created_at),
                     values.join(", "),

@@ -61,6 +61,14 @@ impl std::str::FromStr for VehicleClass {
 /// How a vehicle file's `sources.stiffness` starts when it uses the class table.
 pub const CLASS_DEFAULT_SOURCE_PREFIX: &str = "class default";
 
+/// Whether a stiffness source says the class table, directly or through the template a drawing
+/// was imported on ("as the template ID (…): class default …", `from_drawing`).
+pub fn is_class_default_source(s: &str) -> bool {
+    s.starts_with(CLASS_DEFAULT_SOURCE_PREFIX)
+        || (s.starts_with(crate::from_drawing::TEMPLATE_SOURCE_PREFIX)
+            && s.contains(&format!("): {CLASS_DEFAULT_SOURCE_PREFIX}")))
+}
+
 /// Campbell A (N/m) and B (N/m²) of the front, from the medians of the class's NHTSA full-width
 /// rigid-barrier tests at 46–57 km/h with a no-damage speed of 8 km/h (docs/stiffness-defaults.md).
 fn front_ab(c: VehicleClass) -> (f64, f64) {

@@ -17,6 +17,9 @@ use crate::dxf_import::Imported;
 use crate::library::check_library_vehicle;
 use crate::outline::{self, Front};
 
+/// How a source copied from the template starts.
+pub const TEMPLATE_SOURCE_PREFIX: &str = "as the template ";
+
 /// Values for the vehicle, each optional; given ones replace the template's.
 #[derive(Clone, Debug, Default)]
 pub struct VehicleData {
@@ -72,7 +75,10 @@ pub fn build(
                 .iter()
                 .filter(|(k, _)| !(own_identity && *k == "years"))
                 .map(|(k, src)| {
-                    (k.clone(), format!("as the template {} ({} {}, {}): {src}", t.id, t.make, t.model, t.years))
+                    (
+                        k.clone(),
+                        format!("{TEMPLATE_SOURCE_PREFIX}{} ({} {}, {}): {src}", t.id, t.make, t.model, t.years),
+                    )
                 })
                 .collect()
         })
@@ -105,8 +111,22 @@ pub fn build(
         })
     };
     let id = text(data.id.clone().or_else(|| template.map(|t| t.id.clone())), "id", &mut errors);
-    let make = text(data.make.clone().or_else(|| template.map(|t| t.make.clone())), "make", &mut errors);
-    let model = text(data.model.clone().or_else(|| template.map(|t| t.model.clone())), "model", &mut errors);
+    // With its own make or model, the one not given is unknown rather than the template's.
+    let mut identity =
+        |given: &Option<String>, of_template: Option<String>, key: &str, errors: &mut Vec<InputError>| match (
+            given,
+            of_template,
+        ) {
+            (Some(v), _) => v.clone(),
+            (None, Some(t)) if !own_identity => t,
+            (None, Some(t)) => {
+                notes.push(format!("{key} not given: 'unknown' (the template's is '{t}')"));
+                "unknown".into()
+            }
+            (None, None) => text(None, key, errors),
+        };
+    let make = identity(&data.make, template.map(|t| t.make.clone()), "make", &mut errors);
+    let model = identity(&data.model, template.map(|t| t.model.clone()), "model", &mut errors);
     let years = match (&data.years, template) {
         (Some(y), _) => {
             given("years", &mut sources);

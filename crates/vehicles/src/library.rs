@@ -305,7 +305,7 @@ pub fn check_library_vehicle(v: &VehicleDef) -> Vec<InputError> {
         }
     }
     if let (Some(c), Some(s)) = (class, v.sources.get("stiffness"))
-        && s.starts_with(classes::CLASS_DEFAULT_SOURCE_PREFIX)
+        && classes::is_class_default_source(s)
     {
         let table = classes::stiffness(c);
         if v.stiffness != table {
