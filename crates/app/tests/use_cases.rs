@@ -177,7 +177,7 @@ async fn an_archived_case_refuses_a_run_before_computing_it() {
 
 /// A new scenario text becomes a version only with the run on it: one that the engine refuses,
 /// that names a vehicle the library lacks, or that is cancelled, leaves the case as it was; one
-/// that runs saves the version and the run together.
+/// that runs saves the version, then records the run on it.
 #[tokio::test]
 async fn a_failed_run_of_a_new_scenario_saves_no_version() {
     struct Stop;
@@ -191,8 +191,9 @@ async fn a_failed_run_of_a_new_scenario_saves_no_version() {
     let entries = store.verify_audit().await.expect("verify").entries;
     let mut s: serde_json::Value = serde_json::from_str(demo::DEMO_SCENARIO).expect("json");
     s["name"] = "edited scene".into();
+    // Refused by the engine after the text was read and resolved: the two cars start overlapping.
     let mut refused = s.clone();
-    refused["vehicles"][0]["velocity"]["speed_kmh"] = 1e9.into();
+    refused["vehicles"][1]["position"] = refused["vehicles"][0]["position"].clone();
     let mut unknown = s.clone();
     unknown["vehicles"][0]["library"] = "no-such-vehicle".into();
     let run = |text: String| {
@@ -202,9 +203,9 @@ async fn a_failed_run_of_a_new_scenario_saves_no_version() {
             recontour_app::run_scenario(store, demo::DEMO_CASE, source, &mut recontour_engine::NoObserver).await
         }
     };
-    for (what, text) in [("refused", refused), ("unknown vehicle", unknown)] {
+    for (what, text, says) in [("refused", refused, "overlap"), ("unknown vehicle", unknown, "no-such-vehicle")] {
         let e = run(text.to_string()).await.err().unwrap_or_else(|| panic!("{what}: ran"));
-        assert!(matches!(e, recontour_app::AppError::Input(_)), "{what}: {e}");
+        assert!(matches!(e, recontour_app::AppError::Input(_)) && e.to_string().contains(says), "{what}: {e}");
     }
     let text = s.to_string();
     let source = recontour_app::ScenarioSource::Text { text: &text, file: "scene.json" };
