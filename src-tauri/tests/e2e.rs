@@ -695,6 +695,7 @@ async fn archived(c: &Client) -> Result<(), E> {
         ("vehicles", &["#add-vehicle-submit"]),
         ("photos", &["#photo-add"]),
         ("uncertainty", &["#mc-run", "#fit-run"]),
+        ("results", &["#impulse-run"]),
         ("scene", &["#run-button"]),
     ] {
         click(c, &format!("#tab-{tab}")).await?;

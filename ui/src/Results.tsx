@@ -6,7 +6,7 @@ import type { Obstacle } from './bindings/Obstacle';
 import type { RunView } from './bindings/RunView';
 import type { SimResult } from './bindings/SimResult';
 import type { VehicleResult } from './bindings/VehicleResult';
-import { Section, shortTime } from './common';
+import { Section, readOnly, shortTime } from './common';
 import { COLORS, Contour, Grid, PlanView, ScaleAndAxes, VehicleShape, poseTransform, worldTransform } from './draw';
 import { frameOfStep, stepAt } from './animation';
 import { attempt } from './errors';
@@ -87,7 +87,7 @@ export function ResultsTab({
         </table>
         {runs.length === 0 && <p class="hint">No run yet: set up the scene and press Run.</p>}
       </Section>
-      {run && <RunResults key={run.run.uuid} view={run} caseNumber={detail.case.case_number} onChanged={onChanged} />}
+      {run && <RunResults key={run.run.uuid} view={run} caseNumber={detail.case.case_number} ro={readOnly(detail)} onChanged={onChanged} />}
       {run && other && (
         <Section title="Comparison" actions={<button class="small" onClick={() => setOther(null)}>Close</button>}>
           <div class="compare">
@@ -232,7 +232,9 @@ function BalancesTable({ result }: { result: SimResult }) {
   );
 }
 
-function RunResults({ view, caseNumber, onChanged }: { view: RunView; caseNumber: string; onChanged: () => void }) {
+type ReadOnly = ReturnType<typeof readOnly>;
+
+function RunResults({ view, caseNumber, ro, onChanged }: { view: RunView; caseNumber: string; ro: ReadOnly; onChanged: () => void }) {
   const r = view.result;
   const imp = r.impact;
   return (
@@ -301,7 +303,7 @@ function RunResults({ view, caseNumber, onChanged }: { view: RunView; caseNumber
         </div>
       </Section>
       <Section title="Impulse–momentum check (same impact point, plane, restitution and friction)">
-        <ImpulsePanel view={view} caseNumber={caseNumber} onChanged={onChanged} />
+        <ImpulsePanel view={view} caseNumber={caseNumber} ro={ro} onChanged={onChanged} />
       </Section>
       <Section title="Animation (world frame, deformed contours)">
         <Animation view={view} />
@@ -321,7 +323,7 @@ function RunResults({ view, caseNumber, onChanged }: { view: RunView; caseNumber
 }
 
 /** The impulse model at this run's impact, beside the RODM's numbers (recomputed on request). */
-function ImpulsePanel({ view, caseNumber, onChanged }: { view: RunView; caseNumber: string; onChanged: () => void }) {
+function ImpulsePanel({ view, caseNumber, ro, onChanged }: { view: RunView; caseNumber: string; ro: ReadOnly; onChanged: () => void }) {
   const [check, setCheck] = useState<ImpulseCheck | null>(null);
   useEffect(() => setCheck(null), [view.run.uuid]);
   const run = async () => {
@@ -334,7 +336,7 @@ function ImpulsePanel({ view, caseNumber, onChanged }: { view: RunView; caseNumb
   if (!check)
     return (
       <p>
-        <button id="impulse-run" onClick={run}>
+        <button id="impulse-run" disabled={ro.locked} title={ro.why} onClick={run}>
           Run the impulse model at this impact
         </button>{' '}
         <span class="hint">Kudlich–Slibar, as PC-Crash uses it: vehicles where and as fast as they were when contact began.</span>
