@@ -264,6 +264,13 @@ async fn an_expert_sets_up_runs_and_reads_a_case() -> Result<(), E> {
 /// times from its Performance API.
 async fn cold_start(c: &Client, app: &Path, asked: Instant) -> Result<(), E> {
     let asked_ago_s = asked.elapsed().as_secs_f64();
+    // The page sets the mark in an effect after the render that shows `#app-ready`, so a
+    // script can run between the two (it did once in 40 runs): wait for the mark itself.
+    wait_for("the page's app-ready mark", || async {
+        Ok(c.execute("return performance.getEntriesByName('app-ready').length > 0;", vec![]).await?.as_bool()
+            == Some(true))
+    })
+    .await?;
     let page = c
         .execute(
             "const n = performance.getEntriesByType('navigation')[0]; \
