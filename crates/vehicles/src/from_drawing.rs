@@ -112,19 +112,18 @@ pub fn build(
     };
     let id = text(data.id.clone().or_else(|| template.map(|t| t.id.clone())), "id", &mut errors);
     // With its own make or model, the one not given is unknown rather than the template's.
-    let mut identity =
-        |given: &Option<String>, of_template: Option<String>, key: &str, errors: &mut Vec<InputError>| match (
-            given,
-            of_template,
-        ) {
-            (Some(v), _) => v.clone(),
-            (None, Some(t)) if !own_identity => t,
-            (None, Some(t)) => {
-                notes.push(format!("{key} not given: 'unknown' (the template's is '{t}')"));
-                "unknown".into()
-            }
-            (None, None) => text(None, key, errors),
-        };
+    let mut identity = |given: &Option<String>,
+                        of_template: Option<String>,
+                        key: &str,
+                        errors: &mut Vec<InputError>| match (given, of_template) {
+        (Some(v), _) => v.clone(),
+        (None, Some(t)) if !own_identity => t,
+        (None, Some(t)) => {
+            notes.push(format!("{key} not given: 'unknown' (the template's is '{t}')"));
+            "unknown".into()
+        }
+        (None, None) => text(None, key, errors),
+    };
     let make = identity(&data.make, template.map(|t| t.make.clone()), "make", &mut errors);
     let model = identity(&data.model, template.map(|t| t.model.clone()), "model", &mut errors);
     let years = match (&data.years, template) {
