@@ -236,14 +236,14 @@ fn a_wall_thinner_than_two_steps_of_travel_is_warned_about() {
     let thin = wall(Some(0.1), 5.0);
     assert!(warned(&thin), "{:?}", thin.diagnostics.warnings);
     let w = thin.diagnostics.warnings.iter().find(|w| w.contains("can pass through")).expect("warned");
-    assert!(w.contains("\"car\" closes 0.11 m") && w.contains("0.10 m deep") && w.contains("below 2.3 ms"), "{w}");
+    assert!(w.contains("\"car\" closes 0.11 m") && w.contains("0.10 m deep") && w.contains("below 2.2 ms"), "{w}");
     for (r, what) in [(wall(Some(0.1), 0.5), "0.1 m at 0.5 ms"), (wall(None, 5.0), "1 m at 5 ms")] {
         assert!(!warned(&r), "{what}: {:?}", r.diagnostics.warnings);
         let dv = r.vehicles[0].delta_v_kmh;
         assert!((dv - 88.0).abs() < 4.0, "{what}: delta-V {dv}");
     }
     // The warning names the scenario's vehicle, and is not given for one that drives away from
-    // the thin wall, or along it 0.35 m from its face, or from a diagonal wall 23 m off whose
+    // the thin wall, or along it 0.35 m from its face, or along a diagonal wall 23 m off whose
     // bounding box it is next to.
     let body = |id: &str| box_body_exact(id, 1300.0, 4.3, 1.7, 4.0e4, 6.0e5, 0.1);
     let thin =
@@ -255,7 +255,7 @@ fn a_wall_thinner_than_two_steps_of_travel_is_warned_about() {
     for (what, heading, wall) in [
         ("away", 180.0, thin([0.0, -5.0], [0.0, 5.0])),
         ("along, its side 0.35 m from the face", 90.0, thin([-1.0, -20.0], [-1.0, 20.0])),
-        ("diagonal wall 23 m off", 225.0, thin([30.0, 0.0], [0.0, 30.0])),
+        ("along a diagonal wall 23 m off, next to its bounding box", 315.0, thin([30.0, 0.0], [0.0, 30.0])),
     ] {
         let mut s = scenario(what, vec![placed("car", body("car"), -2.2, 0.0, heading, 80.0)], 5.0, 50, 0.0);
         s.obstacles.push(wall);

@@ -52,7 +52,7 @@ use crate::defaults;
 use crate::equilibrium::{Springs, Workspace, spring_potential};
 use crate::error::{InputError, SimError};
 use crate::forces::{self, Entry, VehicleSolve};
-use crate::geometry::{Aabb, OrientedBox, V2, cross, nearest_edge, perp, rotate};
+use crate::geometry::{Aabb, OrientedBox, V2, cross, nearest_edge, perp, point_in_polygon, rotate};
 use crate::kinematics;
 use crate::law::Branch;
 use crate::law::{self, SpringBranches, SpringHistory};
@@ -146,27 +146,34 @@ fn coarse_step_warnings(vr: &[VehicleRun], s: &Scenario, dt: f64, obstacles: boo
 /// (a car at 80 km/h passed a 0.1 m wall at 5 ms with a delta-V of 1.4 km/h), and a node caught
 /// half-way is pushed out on the wrong side. The initial coarse-step warning cannot see this: it
 /// uses the start's speeds and a fixed 0.25 m.
-fn tunnelling_warning(
+fn tunnelling_warnings(
     vr: &[VehicleRun],
     models: &[VehicleModel],
     ids: &[&str],
     obstacles: &[ObstacleModel],
     h: f64,
     warned: &mut [bool],
-) -> Option<String> {
+) -> Vec<String> {
+    let mut out = Vec::new();
     for (i, (v, m)) in vr.iter().zip(models).enumerate() {
         if warned[i] {
             continue;
         }
         // Per obstacle: how fast the contour closes on it (the CG's speed towards the obstacle's
         // nearest point, and the turning at the contour's radius), and whether it can reach it
-        // within the step. A car driving away from a wall, or along it, is not warned about.
+        // within the step. A car driving away from a wall, or along it, is not warned about; one
+        // whose CG is already inside closes at its whole speed.
         let closing = |o: &ObstacleModel| -> Option<f64> {
-            let n = o.points.len();
-            let (k, dist) = nearest_edge(v.pos, &o.points);
-            let (a, e) = (o.points[k], o.points[(k + 1) % n] - o.points[k]);
-            let q = a + e * ((v.pos - a).dot(&e) / e.norm_squared().max(1e-300)).clamp(0.0, 1.0);
-            let towards = if dist > 0.0 { v.vel.dot(&((q - v.pos) / dist)).max(0.0) } else { v.vel.norm() };
+            let inside = o.bbox.contains(v.pos) && point_in_polygon(v.pos, &o.points);
+            let (dist, towards) = if inside {
+                (0.0, v.vel.norm())
+            } else {
+                let n = o.points.len();
+                let (k, dist) = nearest_edge(v.pos, &o.points);
+                let (a, e) = (o.points[k], o.points[(k + 1) % n] - o.points[k]);
+                let q = a + e * ((v.pos - a).dot(&e) / e.norm_squared().max(1e-300)).clamp(0.0, 1.0);
+                (dist, if dist > 0.0 { v.vel.dot(&((q - v.pos) / dist)).max(0.0) } else { v.vel.norm() })
+            };
             let speed = towards + v.omega.abs() * m.radius_m;
             (dist <= m.radius_m + speed * h && speed * h > 0.5 * o.depth_m).then_some(speed)
         };
@@ -176,20 +183,26 @@ fn tunnelling_warning(
             .min_by(|a, b| a.0.depth_m.total_cmp(&b.0.depth_m))
         {
             warned[i] = true;
-            return Some(format!(
+            // The step that would not warn, rounded down (2.25 ms is "below 2.2 ms").
+            let limit_ms = 0.5 * o.depth_m / speed * 1000.0;
+            let limit = if limit_ms >= 0.1 {
+                format!("{:.1}", (limit_ms * 10.0).floor() / 10.0)
+            } else {
+                format!("{:.3}", (limit_ms * 1000.0).floor() / 1000.0)
+            };
+            out.push(format!(
                 "vehicle \"{}\" closes {:.2} m on an obstacle {:.2} m deep (a wall's thickness_m, a pole's \
                  diameter_m) in one time step of {} ms: its contour can pass through the obstacle, or be caught in it, \
-                 between two steps; take a time_step_ms below {:.1} ms, or a thicker wall where its back does not \
+                 between two steps; take a time_step_ms below {limit} ms, or a thicker wall where its back does not \
                  matter",
                 ids[i],
                 speed * h,
                 o.depth_m,
                 h * 1000.0,
-                0.5 * o.depth_m / speed * 1000.0
             ));
         }
     }
-    None
+    out
 }
 
 /// The first vehicle whose state is no longer finite. The scenario's limits keep every real case
@@ -1366,8 +1379,10 @@ fn run(
             }
         }
         steps += 1;
-        if let Some(w) = tunnelling_warning(&st.vr, models, &ids, obstacles, h, &mut tunnel_warned) {
-            diag.warnings.push(format!("{w} (t = {:.3} s)", st.t));
+        if !obstacles.is_empty() {
+            for w in tunnelling_warnings(&st.vr, models, &ids, obstacles, h, &mut tunnel_warned) {
+                diag.warnings.push(format!("{w} (t = {:.3} s)", st.t));
+            }
         }
         if let Some(i) = first_broken(&st.vr) {
             return Err(SimError::Input(vec![InputError::new(
