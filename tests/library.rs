@@ -273,14 +273,19 @@ fn a_user_vehicle_may_take_its_contour_from_a_dxf_beside_it() {
     assert!((front - xs.iter().cloned().fold(f64::MAX, f64::min) - 3.99).abs() < 1e-9);
 }
 
-/// A vehicle imported from the ezdxf drawing of a rounded rectangle (4.2 m × 1.8 m).
-fn imported_vehicle() -> VehicleDef {
+/// The ezdxf drawing of a rounded rectangle (4.2 m × 1.8 m), imported.
+fn rounded_rectangle() -> recontour_vehicles::dxf_import::Imported {
     let dir = std::env::var_os("RECONTOUR_DXF_FIXTURES")
         .map(std::path::PathBuf::from)
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("target/dxf-fixtures"));
     let bytes = std::fs::read(dir.join("lwpolyline_R2018.dxf"))
         .unwrap_or_else(|e| panic!("{}: {e} (scripts/test.sh makes the drawings)", dir.display()));
-    let imp = import(&bytes, "lwpolyline_R2018.dxf", &ImportOptions::default()).expect("imported");
+    import(&bytes, "lwpolyline_R2018.dxf", &ImportOptions::default()).expect("imported")
+}
+
+/// A vehicle imported from the ezdxf drawing of a rounded rectangle (4.2 m × 1.8 m).
+fn imported_vehicle() -> VehicleDef {
+    let imp = rounded_rectangle();
     let golf = lib().get("toyota-corolla-2014").expect("corolla").vehicle.clone();
     let data = VehicleData { id: Some("drawn-compact".into()), ..Default::default() };
     let info = DrawingInfo { file: "lwpolyline_R2018.dxf".into(), front: Front::PosX };
@@ -349,12 +354,7 @@ fn delta_v_changes_by_less_than_1_kmh_between_50_and_100_nodes_of_an_imported_ou
 /// years or their source, and every value it does take from the template says so in its source.
 #[test]
 fn a_drawing_of_another_vehicle_does_not_take_the_templates_identity() {
-    let dir = std::env::var_os("RECONTOUR_DXF_FIXTURES")
-        .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("target/dxf-fixtures"));
-    let bytes = std::fs::read(dir.join("lwpolyline_R2018.dxf"))
-        .unwrap_or_else(|e| panic!("{}: {e} (scripts/test.sh makes the drawings)", dir.display()));
-    let imp = import(&bytes, "lwpolyline_R2018.dxf", &ImportOptions::default()).expect("imported");
+    let imp = rounded_rectangle();
     let golf = lib().get("vw-golf-2012").expect("golf").vehicle.clone();
     let info = DrawingInfo { file: "lwpolyline_R2018.dxf".into(), front: Front::PosX };
     let data = VehicleData {
@@ -376,11 +376,18 @@ fn a_drawing_of_another_vehicle_does_not_take_the_templates_identity() {
     let v = from_drawing::build(&imp, &info, Some(&golf), &data, "test").expect("built").vehicle;
     assert_eq!((v.make.as_str(), v.model.as_str(), v.years.as_str()), ("Skoda", "unknown", "unknown"));
     // The template's class-default stiffness is still known as such through the template prefix.
-    assert!(
-        recontour_vehicles::classes::is_class_default_source(&v.sources["stiffness"]),
+    assert_eq!(
+        recontour_vehicles::classes::class_default_in_source(&v.sources["stiffness"]),
+        Some(VehicleClass::Compact),
         "{}",
         v.sources["stiffness"]
     );
+    // Drawn as another class on the same template, it keeps the template's stiffness, which is
+    // checked against the table its source names (the compact's), not the drawing's class.
+    let data = VehicleData { id: Some("drawn-small".into()), class: Some("small car".into()), ..Default::default() };
+    let v =
+        from_drawing::build(&imp, &info, Some(&golf), &data, "test").expect("a small car on the compact's stiffness");
+    assert_eq!((v.vehicle.class.as_str(), &v.vehicle.stiffness), ("small car", &golf.stiffness));
     // Given only an id, it is the template's vehicle drawn again: its years and their source.
     let data = VehicleData { id: Some("drawn-golf".into()), ..Default::default() };
     let v = from_drawing::build(&imp, &info, Some(&golf), &data, "test").expect("built").vehicle;

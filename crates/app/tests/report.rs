@@ -499,6 +499,11 @@ async fn a_report_prints_the_overrides_as_simulated() {
     s["name"] = "heavier Fiorino, stiffer front".into();
     s["vehicles"][0]["overrides"] =
         serde_json::json!({ "mass_kg": 1480, "stiffness": { "front": { "b_n_per_m2": 1234000 } } });
+    // The Audi's whole law replaced in its three main zones, and a wheel zone of its own.
+    let ab = serde_json::json!({ "a_n_per_m": 50000, "b_n_per_m2": 900000 });
+    s["vehicles"][1]["overrides"] = serde_json::json!({
+        "stiffness": { "front": ab, "rear": ab, "side": ab, "wheel": { "a_n_per_m": 20000, "b_n_per_m2": 300000 } }
+    });
     let text = s.to_string();
     let source = recontour_app::ScenarioSource::Text { text: &text, file: "heavier.json" };
     let out = recontour_app::run_scenario(&store, demo::DEMO_CASE, source, &mut recontour_engine::NoObserver)
@@ -516,6 +521,12 @@ async fn a_report_prints_the_overrides_as_simulated() {
         .find(|l| l.split_whitespace().take(2).eq(["fiorino", "front"]))
         .expect("the Fiorino's front zone row");
     assert!(front.split_whitespace().any(|w| w == "1234.0"), "not the overridden B: {front}");
+    let row = |zone: &str| text.lines().find(|l| l.split_whitespace().take(2).eq(["a4", zone])).map(str::to_string);
+    let wheel = row("wheel").expect("the Audi's own wheel zone is listed");
+    assert!(wheel.split_whitespace().any(|w| w == "300.0") && wheel.contains("case override of:"), "{wheel}");
+    // The Fiorino keeps the table's A (only its front B was changed): still on a class default;
+    // the Audi's three main zones have laws of the case's, so it is not named.
+    assert!(flat.contains("The stiffness of fiorino is the default of its vehicle class"), "{flat}");
     // The demo case names no expert: the cover says the report is a draft.
     assert!(store.case(demo::DEMO_CASE).await.expect("case").fields.expert.is_none());
     for needle in [

@@ -3,7 +3,7 @@
 
 use printpdf::{Actions, BorderArray, Destination, LinkAnnotation, Op, Pt, Rect, XObjectId};
 use recontour_engine::result::{History, VehicleResult};
-use recontour_engine::scenario::{VehicleDef, ZoneStiffness};
+use recontour_engine::scenario::{Overrides, VehicleDef, ZoneStiffness};
 
 use crate::ReportInput;
 use crate::figures::{Key, Label, Shape, color, plan, plot};
@@ -452,6 +452,38 @@ fn facts(l: &mut Layout, input: &ReportInput) {
     }
 }
 
+const ZONES: [&str; 5] = ["front", "rear", "side", "wheel", "corner"];
+
+fn zone_of<'a>(d: &'a VehicleDef, zone: &str) -> Option<&'a ZoneStiffness> {
+    match zone {
+        "front" => Some(&d.stiffness.front),
+        "rear" => Some(&d.stiffness.rear),
+        "side" => Some(&d.stiffness.side),
+        "wheel" => d.stiffness.wheel.as_ref(),
+        _ => d.stiffness.corner.as_ref(),
+    }
+}
+
+/// The source of a zone's stiffness as simulated, from the library vehicle `lib` and the case's
+/// overrides: the zone's own source (`sources["stiffness.front"]`, as the vehicle editor writes
+/// them) or the vehicle's, marked when the case overrode the zone; and whether the zone is still
+/// on a class table (its source says so and the override, if any, left its law: A and B, or a
+/// load curve).
+fn zone_source(lib: &VehicleDef, over: Option<&Overrides>, zone: &str) -> (String, bool) {
+    let own = lib.sources.get(&format!("stiffness.{zone}")).or_else(|| lib.sources.get("stiffness"));
+    let src = own.cloned().unwrap_or_else(|| "—".into());
+    let o = over.and_then(|o| o.stiffness.as_ref()).and_then(|s| match zone {
+        "front" => s.front.as_ref(),
+        "rear" => s.rear.as_ref(),
+        "side" => s.side.as_ref(),
+        "wheel" => s.wheel.as_ref(),
+        _ => s.corner.as_ref(),
+    });
+    let law_replaced = o.is_some_and(|z| z.load_curve.is_some() || (z.a_n_per_m.is_some() && z.b_n_per_m2.is_some()));
+    let on_table = !law_replaced && recontour_vehicles::classes::class_default_in_source(&src).is_some();
+    (if o.is_some() { format!("case override of: {src}") } else { src }, on_table)
+}
+
 fn zone_row(id: &str, zone: &str, z: &ZoneStiffness, src: &str) -> Vec<String> {
     vec![
         id.into(),
@@ -540,20 +572,12 @@ fn vehicles(l: &mut Layout, input: &ReportInput) {
             format!("{} / {}", f(d.track_front_m, 2), f(d.track_rear_m, 2)),
             f(d.cg_to_front_axle_m, 2),
         ]);
-        let src = d.sources.get("stiffness").cloned().unwrap_or_else(|| "—".into());
         // A zone the case overrode says so; wheel and corner zones are listed when the vehicle
         // has its own (else they take the side's and the front's or rear's values).
-        let so = over.and_then(|o| o.stiffness.as_ref());
-        let zone_source = |overridden: bool| if overridden { format!("case override of: {src}") } else { src.clone() };
-        for (name, zone, overridden) in [
-            ("front", Some(&d.stiffness.front), so.is_some_and(|o| o.front.is_some())),
-            ("rear", Some(&d.stiffness.rear), so.is_some_and(|o| o.rear.is_some())),
-            ("side", Some(&d.stiffness.side), so.is_some_and(|o| o.side.is_some())),
-            ("wheel", d.stiffness.wheel.as_ref(), so.is_some_and(|o| o.wheel.is_some())),
-            ("corner", d.stiffness.corner.as_ref(), so.is_some_and(|o| o.corner.is_some())),
-        ] {
-            if let Some(z) = zone {
-                stiff.push(zone_row(&v.id, name, z, &zone_source(overridden)));
+        for name in ZONES {
+            if let Some(z) = zone_of(d, name) {
+                let (src, _) = zone_source(lib, over, name);
+                stiff.push(zone_row(&v.id, name, z, &src));
             }
         }
         for (k, text) in &d.sources {
@@ -734,17 +758,11 @@ fn method(l: &mut Layout, input: &ReportInput) {
         .vehicles
         .iter()
         .filter(|v| {
-            // A class default the case replaced in every main zone is no longer the vehicle's.
-            let replaced = v
-                .overrides
-                .as_ref()
-                .and_then(|o| o.stiffness.as_ref())
-                .is_some_and(|o| o.front.is_some() && o.rear.is_some() && o.side.is_some());
-            !replaced
-                && v.vehicle
-                    .as_ref()
-                    .and_then(|d| d.sources.get("stiffness"))
-                    .is_some_and(|s| recontour_vehicles::classes::is_class_default_source(s))
+            // A main zone still on a class table: its source says so and the case did not replace
+            // its law (an override of its restitution alone leaves A and B the table's).
+            v.vehicle.as_ref().is_some_and(|d| {
+                ["front", "rear", "side"].into_iter().any(|z| zone_source(d, v.overrides.as_ref(), z).1)
+            })
         })
         .map(|v| v.id.as_str())
         .collect();

@@ -61,12 +61,19 @@ impl std::str::FromStr for VehicleClass {
 /// How a vehicle file's `sources.stiffness` starts when it uses the class table.
 pub const CLASS_DEFAULT_SOURCE_PREFIX: &str = "class default";
 
-/// Whether a stiffness source says the class table, directly or through the template a drawing
-/// was imported on ("as the template ID (…): class default …", `from_drawing`).
-pub fn is_class_default_source(s: &str) -> bool {
-    s.starts_with(CLASS_DEFAULT_SOURCE_PREFIX)
-        || (s.starts_with(crate::from_drawing::TEMPLATE_SOURCE_PREFIX)
-            && s.contains(&format!("): {CLASS_DEFAULT_SOURCE_PREFIX}")))
+/// The class whose table a stiffness source says it is (`class default 'compact' (…)`),
+/// directly or through the template a drawing was imported on (`as the template ID (…): class
+/// default …`, `from_drawing`); `None` for any other source. The class named is the one to check
+/// the values against: a drawing of a 'small car' on a compact template keeps the compact's.
+pub fn class_default_in_source(s: &str) -> Option<VehicleClass> {
+    let rest = match s.strip_prefix(CLASS_DEFAULT_SOURCE_PREFIX) {
+        Some(rest) => rest,
+        None => {
+            let quoted = s.strip_prefix(crate::from_drawing::TEMPLATE_SOURCE_PREFIX)?;
+            quoted.split_once(&format!("): {CLASS_DEFAULT_SOURCE_PREFIX}"))?.1
+        }
+    };
+    rest.trim_start().strip_prefix('\'')?.split('\'').next()?.parse().ok()
 }
 
 /// Campbell A (N/m) and B (N/m²) of the front, from the medians of the class's NHTSA full-width

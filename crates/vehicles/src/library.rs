@@ -286,13 +286,9 @@ pub fn check_library_vehicle(v: &VehicleDef) -> Vec<InputError> {
     if v.format.is_none() {
         e.push(InputError::new("format", format!("a library file must say \"format\": \"{VEHICLE_FORMAT}\"")));
     }
-    let class = match v.class.parse::<VehicleClass>() {
-        Ok(c) => Some(c),
-        Err(m) => {
-            e.push(InputError::new("class", m));
-            None
-        }
-    };
+    if let Err(m) = v.class.parse::<VehicleClass>() {
+        e.push(InputError::new("class", m));
+    }
     let mut keys: Vec<&str> = SOURCED.to_vec();
     if v.contour_m.is_some() || v.contour_dxf.is_some() {
         keys.push("contour");
@@ -304,9 +300,7 @@ pub fn check_library_vehicle(v: &VehicleDef) -> Vec<InputError> {
             None => e.push(InputError::new(format!("sources.{k}"), format!("missing: say where {k} comes from"))),
         }
     }
-    if let (Some(c), Some(s)) = (class, v.sources.get("stiffness"))
-        && classes::is_class_default_source(s)
-    {
+    if let Some(c) = v.sources.get("stiffness").and_then(|s| classes::class_default_in_source(s)) {
         let table = classes::stiffness(c);
         if v.stiffness != table {
             e.push(InputError::new(
