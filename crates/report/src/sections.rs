@@ -35,6 +35,17 @@ fn name_of(input: &ReportInput, id: &str) -> String {
     vehicle_def(input, id).map_or_else(|| id.to_string(), |d| format!("{} {} ({})", d.make, d.model, d.years))
 }
 
+/// The expert as the cover and the signature name them: the case's expert with the report's
+/// qualification, either alone, or none.
+fn expert_line(input: &ReportInput) -> Option<String> {
+    match (&input.detail.case.fields.expert, &input.options.qualification) {
+        (Some(e), Some(q)) => Some(format!("{e}, {q}")),
+        (Some(e), None) => Some(e.clone()),
+        (None, Some(q)) => Some(q.clone()),
+        (None, None) => None,
+    }
+}
+
 pub fn cover(l: &mut Layout, input: &ReportInput) {
     let c = &input.detail.case;
     let mut y = l.h - 150.0;
@@ -45,12 +56,7 @@ pub fn cover(l: &mut Layout, input: &ReportInput) {
         y -= 26.0;
     }
     y -= 20.0;
-    let expert = match (&c.fields.expert, &input.options.qualification) {
-        (Some(e), Some(q)) => format!("{e}, {q}"),
-        (Some(e), None) => e.clone(),
-        (None, Some(q)) => q.clone(),
-        (None, None) => "—".into(),
-    };
+    let expert = expert_line(input).unwrap_or_else(|| "—".into());
     let rows = [
         ("Case number", c.case_number.clone()),
         ("Court reference", or_dash(&c.fields.court_ref)),
@@ -310,12 +316,7 @@ fn signature(l: &mut Layout, input: &ReportInput) {
     let c = &input.detail.case;
     l.ensure(150.0);
     l.heading(1, "Signature");
-    let who = match (&c.fields.expert, &input.options.qualification) {
-        (Some(e), Some(q)) => format!("{e}, {q}"),
-        (Some(e), None) => e.clone(),
-        (None, Some(q)) => q.clone(),
-        (None, None) => "(no expert is named in the case)".into(),
-    };
+    let who = expert_line(input).unwrap_or_else(|| "(no expert is named in the case)".into());
     l.para(&format!("Report {} of case {}, on run {}. Expert: {who}.", input.report_id, c.case_number, input.run.uuid));
     l.para("Place and date: ______________________________        Signature: ______________________________");
 }
